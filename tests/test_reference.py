@@ -152,3 +152,26 @@ def test_settling_steps_match_reference() -> None:
     assert res.peaks()["lumbar"].initial_N != pytest.approx(
         sbhm.simulate(model, None, duration=1e-4, output_dt=None).peaks()["lumbar"].initial_N, rel=1e-3
     )
+
+
+@pytest.mark.parametrize("settle", [None, 0.05])  # in the window; while settling
+def test_divergence_is_reported_at_the_same_step_and_element_as_the_reference(settle: float | None) -> None:
+    # A softening table (negative stiffness) makes the state grow until it is non-finite.
+    # The compiled loop tests the state where it advances it (not in a separate pass);
+    # it must still name the first non-finite step and element exactly as the plain loop.
+    unstable = sbhm.TabulatedForce((-1.0, 1.0), (1e9, -1e9))
+    model = sbhm.Model(
+        "unstable",
+        (sbhm.Node("mass", 1.0),),
+        (sbhm.Element("softening", sbhm.BASE, "mass", sbhm.SpringDamper(unstable, 0.0)),),
+    )
+    exc = sbhm.upthrow(peak_velocity=5.0)
+    with pytest.raises(sbhm.DivergenceError) as python:
+        _reference(model, exc, 0.5, settle)
+    with pytest.raises(sbhm.DivergenceError) as compiled:
+        sbhm.simulate(
+            model, exc, duration=0.5, dt=DT, settle="static" if settle is None else settle, output_dt=None
+        )
+    assert compiled.value.time == pytest.approx(python.value.time, abs=1e-3 * DT)
+    assert compiled.value.where == f"element {python.value.where!r}"
+    assert -0.05 < python.value.time < 0.5

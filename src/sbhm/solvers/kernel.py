@@ -135,8 +135,7 @@ def _stage_segment(t, seg, ex_t, ttol):
 # --------------------------------------------------------------------------- right-hand side
 
 
-@njit(cache=True, error_model="numpy")
-def rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
+def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
     """Element deflections, rates, forces and node accelerations at time ``t``.
 
     ``u, v`` hold all nodes, base (index 0) included and already set; ``acc[0]`` is
@@ -216,6 +215,11 @@ def rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
         force[e] = f
         acc[up] += f * minv[up]
         acc[lo] -= f * minv[lo]
+
+
+rhs = njit(cache=True, error_model="numpy")(_rhs)
+# the same function inlined into the caller's numba IR (the Euler loop, see there)
+_rhs_inlined = njit(inline="always", error_model="numpy")(_rhs)
 
 
 @njit(cache=True, error_model="numpy")
@@ -332,6 +336,45 @@ def run_fixed(
 
     Returns ``(status, fail_step, fail_where, rhs_evals, peaks, rec, u, v, pset)``.
     """
+    if method == 0:
+        return _run_euler(
+            dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
+            exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
+        )
+    return _run_rk4(
+        dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
+        exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
+    )
+
+
+# The two loops below are written for the compiler (measured with benchmarks/run.py):
+# * Euler inlines ``rhs`` (numba IR ``inline="always"``): a numba call passes every array
+#   as a dozen scalars, and that call cost as much as the element loop itself.
+# * Nothing inside a loop takes arrays through a helper together with an exit from the
+#   loop (the divergence check): numba then keeps reference-count updates -- atomic
+#   instructions -- on every step, which made a step several times slower. The
+#   finiteness check is therefore written out where the state is advanced.
+# * RK4 keeps ``rhs`` a call: inlined four times, the loop grew slower.
+# * Both allocate their working arrays themselves and write the base motion out: the same
+#   lines through a helper (a returned tuple of arrays, ``_segment`` + ``base_motion``)
+#   made the RK4 loop 2-3x slower, again by reference counting.
+
+
+@njit(cache=True, error_model="numpy")
+def _has_absorber(ei):
+    for e in range(ei.shape[0]):
+        if ei[e, 2] == KIND_ABSORBER:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def _run_euler(
+    dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
+    exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
+):
+    """Forward Euler ``u += dt v``, ``v += dt a(u, v)`` (both from the old state); see
+    :func:`run_fixed`."""
     nn = u_init.shape[0]
     ne = ei.shape[0]
     ns = S.shape[0]
@@ -345,8 +388,81 @@ def run_fixed(
     chan = np.zeros(ne + ns)
     peaks = np.zeros((5, ne + ns))
     rec = np.zeros((n_rec, 3 * nn + 2 * ne + ns))
-    bm = np.zeros(3)
-    # RK4 work arrays
+    ttol = 1e-6 * dt
+    seg = -1
+    n_knots = ex_t.shape[0]
+    has_absorber = _has_absorber(ei)
+    n_total = n_settle + n_window
+    status = STATUS_OK
+    fail_step = 0
+    k = 0
+    for k in range(n_total + 1):
+        t = (k - n_settle) * dt
+        if exc_code == EXC_PIECEWISE:
+            while seg + 1 < n_knots and t + ttol >= ex_t[seg + 1]:  # _segment, written out
+                seg += 1
+            u[0], v[0], acc0 = _piecewise_motion(t, seg, ex_t, ex_a, ex_s, ex_v, ex_u)
+        else:
+            if t + ttol >= 0.0:
+                seg = 0
+            u[0], v[0], acc0 = _analytic_motion(t, seg, exc_code, exc_p)
+        _rhs_inlined(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc)
+        acc[0] = acc0
+        # the permanent set of a crush absorber follows the deflection (the law's return
+        # map already gave this step's force)
+        if has_absorber:
+            _update_sets(t, u, ei, ep, pset)
+        if k >= n_settle:
+            w = k - n_settle
+            _track(t, force, S, chan, peaks, w == 0)
+            if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
+                _record(rec, w // stride, u, v, acc, delta, chan)
+        # x * 0.0 is 0 for finite x and NaN otherwise: one sum tests the whole state
+        # (the base, driven by a finite excitation, needs no test)
+        nonfinite = 0.0
+        if k == n_total:
+            for i in range(1, nn):
+                nonfinite += u[i] * 0.0 + v[i] * 0.0 + acc[i] * 0.0
+            if nonfinite != 0.0:
+                status = STATUS_DIVERGED
+            break
+        for i in range(1, nn):
+            nonfinite += u[i] * 0.0 + v[i] * 0.0 + acc[i] * 0.0
+            u[i] += dt * v[i]
+            v[i] += dt * acc[i]
+        if nonfinite != 0.0:
+            status = STATUS_DIVERGED
+            break
+    fail_where = 0
+    if status == STATUS_DIVERGED:
+        # a non-finite u, v or acc of step k leaves u or v non-finite after the update
+        # (inf and NaN persist under + and *), so the state now names the same element or
+        # node as step k's (tested against the plain-Python loop)
+        fail_step = k - n_settle
+        fail_where = _first_bad(u, v, acc, force)
+    return (status, fail_step, fail_where, k + 1, peaks, rec, u, v, pset)
+
+
+@njit(cache=True, error_model="numpy")
+def _run_rk4(
+    dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
+    exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
+):
+    """Classical fourth-order Runge-Kutta; see :func:`run_fixed`. The permanent sets of
+    crush absorbers are frozen over a step's stages and updated at its start."""
+    nn = u_init.shape[0]
+    ne = ei.shape[0]
+    ns = S.shape[0]
+    u = u_init.copy()
+    v = v_init.copy()
+    pset = p_init.copy()
+    acc = np.zeros(nn)
+    delta = np.zeros(ne)
+    rate = np.zeros(ne)
+    force = np.zeros(ne)
+    chan = np.zeros(ne + ns)
+    peaks = np.zeros((5, ne + ns))
+    rec = np.zeros((n_rec, 3 * nn + 2 * ne + ns))
     us = np.zeros(nn)
     vs = np.zeros(nn)
     ku = np.zeros((4, nn))
@@ -355,13 +471,10 @@ def run_fixed(
     r2 = np.zeros(ne)
     f2 = np.zeros(ne)
     a2 = np.zeros(nn)
-
     ttol = 1e-6 * dt
     seg = -1
     n_knots = ex_t.shape[0]
-    has_absorber = False
-    for e in range(ne):
-        has_absorber = has_absorber or ei[e, 2] == KIND_ABSORBER
+    has_absorber = _has_absorber(ei)
     rhs_evals = 0
     n_total = n_settle + n_window
     for k in range(n_total + 1):
@@ -379,8 +492,6 @@ def run_fixed(
         rhs_evals += 1
         if not _all_finite(u, v, acc):
             return (STATUS_DIVERGED, k - n_settle, _first_bad(u, v, acc, force), rhs_evals, peaks, rec, u, v, pset)
-        # the permanent set of a crush absorber follows the deflection (the law's return
-        # map already gave this step's force; the set is frozen over the step's stages)
         if has_absorber:
             _update_sets(t, u, ei, ep, pset)
         if k >= n_settle:
@@ -390,37 +501,32 @@ def run_fixed(
                 _record(rec, w // stride, u, v, acc, delta, chan)
         if k == n_total:
             break
-        if method == 0:
+        for i in range(nn):
+            ku[0, i] = v[i]
+            kv[0, i] = acc[i]
+        for stage in range(1, 4):
+            frac = 0.5 if stage < 3 else 1.0
+            ts = t + frac * dt
+            sseg = seg
+            if exc_code == EXC_PIECEWISE:
+                while sseg + 1 < n_knots and ts > ex_t[sseg + 1] + ttol:  # _stage_segment, written out
+                    sseg += 1
+                us[0], vs[0], _ = _piecewise_motion(ts, sseg, ex_t, ex_a, ex_s, ex_v, ex_u)
+            else:
+                if seg < 0 and ts > ttol:
+                    sseg = 0
+                us[0], vs[0], _ = _analytic_motion(ts, sseg, exc_code, exc_p)
             for i in range(1, nn):
-                u[i] += dt * v[i]
-                v[i] += dt * acc[i]
-        else:
-            for i in range(nn):
-                ku[0, i] = v[i]
-                kv[0, i] = acc[i]
-            for stage in range(1, 4):
-                frac = 0.5 if stage < 3 else 1.0
-                ts = t + frac * dt
-                sseg = seg
-                if exc_code == EXC_PIECEWISE:
-                    while sseg + 1 < n_knots and ts > ex_t[sseg + 1] + ttol:  # _stage_segment, written out
-                        sseg += 1
-                    us[0], vs[0], _ = _piecewise_motion(ts, sseg, ex_t, ex_a, ex_s, ex_v, ex_u)
-                else:
-                    if seg < 0 and ts > ttol:
-                        sseg = 0
-                    us[0], vs[0], _ = _analytic_motion(ts, sseg, exc_code, exc_p)
-                for i in range(1, nn):
-                    us[i] = u[i] + frac * dt * ku[stage - 1, i]
-                    vs[i] = v[i] + frac * dt * kv[stage - 1, i]
-                rhs(ts, us, vs, pset, minv, ei, ep, tx, ty, d2, r2, f2, a2)
-                rhs_evals += 1
-                for i in range(1, nn):
-                    ku[stage, i] = vs[i]
-                    kv[stage, i] = a2[i]
+                us[i] = u[i] + frac * dt * ku[stage - 1, i]
+                vs[i] = v[i] + frac * dt * kv[stage - 1, i]
+            rhs(ts, us, vs, pset, minv, ei, ep, tx, ty, d2, r2, f2, a2)
+            rhs_evals += 1
             for i in range(1, nn):
-                u[i] += dt / 6.0 * (ku[0, i] + 2.0 * ku[1, i] + 2.0 * ku[2, i] + ku[3, i])
-                v[i] += dt / 6.0 * (kv[0, i] + 2.0 * kv[1, i] + 2.0 * kv[2, i] + kv[3, i])
+                ku[stage, i] = vs[i]
+                kv[stage, i] = a2[i]
+        for i in range(1, nn):
+            u[i] += dt / 6.0 * (ku[0, i] + 2.0 * ku[1, i] + 2.0 * ku[2, i] + ku[3, i])
+            v[i] += dt / 6.0 * (kv[0, i] + 2.0 * kv[1, i] + 2.0 * kv[2, i] + kv[3, i])
     return (STATUS_OK, 0, 0, rhs_evals, peaks, rec, u, v, pset)
 
 
