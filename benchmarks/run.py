@@ -6,7 +6,7 @@ machine and a table ``case | sbhm [s] | baseline [s] | ratio (baseline / sbhm)``
 * **one paper run** -- SBHM, 10 m/s upthrow, explicit Euler, dt = 1e-5 s, settle 3.0 s
   then a 0.5 s window (350 000 steps), peaks only. sbhm time: best of several in-process
   ``sbhm.simulate`` calls after a first (compiling / cache-loading) call, and the kernel
-  alone (``sbhm.solvers.kernel.run_fixed`` on pre-packed arrays).
+  alone (``sbhm.solvers.kernel.run_euler`` on pre-packed arrays).
 * **C loop** -- ``benchmarks/sbhm_loop.c``, the same equations in plain C, compiled now
   with ``cc -O2``; fed the SBHM tables exported from ``sbhm.load_model("sbhm")``. It times
   its own loop; its peaks are compared with sbhm's.
@@ -109,8 +109,8 @@ def paper_run(model: sbhm.Model, exc, repeats: int) -> tuple[float, float, np.nd
     n_settle, n_window = int(round(SETTLE / DT)), int(round(WINDOW / DT))
 
     def kernel_call():  # type: ignore[no-untyped-def]
-        return K.run_fixed(
-            0, DT, n_settle, n_window, 1, 0, pm.minv, pm.ei, pm.ep, pm.tx, pm.ty, pm.S,
+        return K.run_euler(
+            DT, n_settle, n_window, 1, 0, pm.minv, pm.ei, pm.ep, pm.tx, pm.ty, pm.S,
             pe.code, pe.params, pe.t, pe.a, pe.s, pe.v, pe.u, zeros, zeros, p0,
         )
 
@@ -330,7 +330,7 @@ def main() -> None:
     repeats = 3 if quick else 10
     t_sim, t_kernel, peaks = paper_run(model, exc, repeats)
     row("one paper run: simulate()", t_sim, None, f"best of {repeats}, after a first call")
-    row("one paper run: kernel only", t_kernel, None, f"run_fixed on packed arrays, best of {repeats}")
+    row("one paper run: kernel only", t_kernel, None, f"run_euler on packed arrays, best of {repeats}")
 
     t_c = c_baseline(model, exc, peaks, repeats)
     if t_c is not None:

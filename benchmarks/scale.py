@@ -56,7 +56,7 @@ def run_case(case: dict) -> dict:  # type: ignore[type-arg]
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def kernel_time(window: float, repeats: int = 3) -> float:
+def kernel_time(window: float, repeats: int = 7) -> float:
     """Best in-process time [s] of one SBHM run with the given window, peaks only."""
     import sbhm
 

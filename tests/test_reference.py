@@ -44,8 +44,8 @@ def _kernel_final_state(model: sbhm.Model, exc, duration: float, settle: float |
     """Final (u, v, pset) straight from the compiled kernel (simulate() keeps only peaks)."""
     pm, pe = pack_model(model), pack_excitation(exc)
     u0, v0, p0 = _initial_state(model, settle)
-    out = K.run_fixed(
-        0, DT, 0 if settle is None else int(round(settle / DT)), int(round(duration / DT)), 1, 0,
+    out = K.run_euler(
+        DT, 0 if settle is None else int(round(settle / DT)), int(round(duration / DT)), 1, 0,
         pm.minv, pm.ei, pm.ep, pm.tx, pm.ty, pm.S, pe.code, pe.params, pe.t, pe.a, pe.s, pe.v, pe.u, u0, v0, p0,
     )
     assert out[0] == K.STATUS_OK

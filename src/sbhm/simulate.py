@@ -127,8 +127,9 @@ def simulate(
             stride = max(1, int(round(output_dt / step)))
             n_rec = n_window // stride + 1
         _check_size(n_rec, n_settle + n_window, packed, "dt")
-        out = K.run_fixed(
-            0 if solver == "euler" else 1, step, n_settle, n_window, stride, n_rec,
+        run = K.run_euler if solver == "euler" else K.run_rk4
+        out = run(
+            step, n_settle, n_window, stride, n_rec,
             packed.minv, packed.ei, packed.ep, packed.tx, packed.ty, packed.S,
             pexc.code, pexc.params, pexc.t, pexc.a, pexc.s, pexc.v, pexc.u, u0, v0, p0,
         )

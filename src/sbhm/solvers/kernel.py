@@ -303,58 +303,24 @@ def _record(rec, row, u, v, acc, delta, chan):
 # --------------------------------------------------------------------------- fixed-step solvers
 
 
-@njit(cache=True, error_model="numpy")
-def run_fixed(
-    method,
-    dt,
-    n_settle,
-    n_window,
-    stride,
-    n_rec,
-    minv,
-    ei,
-    ep,
-    tx,
-    ty,
-    S,
-    exc_code,
-    exc_p,
-    ex_t,
-    ex_a,
-    ex_s,
-    ex_v,
-    ex_u,
-    u_init,
-    v_init,
-    p_init,
-):
-    """Integrate with forward Euler (``method == 0``) or classical RK4 (``method == 1``).
-
-    Steps run from window time ``-n_settle * dt`` to ``n_window * dt``; peaks are taken
-    at every step of the window, samples every ``stride`` steps (``n_rec`` rows, 0 for
-    peaks only).
-
-    Returns ``(status, fail_step, fail_where, rhs_evals, peaks, rec, u, v, pset)``.
-    """
-    if method == 0:
-        return _run_euler(
-            dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
-            exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
-        )
-    return _run_rk4(
-        dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
-        exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
-    )
-
-
-# The two loops below are written for the compiler (measured with benchmarks/run.py):
+# Two fixed-step loops with one calling convention:
+#     run_euler / run_rk4(dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
+#                         exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init)
+# Steps run from window time -n_settle * dt to n_window * dt; peaks are taken at every
+# step of the window, samples every `stride` steps (`n_rec` rows, 0 for peaks only).
+# Both return (status, fail_step, fail_where, rhs_evals, peaks, rec, u, v, pset).
+# They are separate entry points, chosen in Python: one compiled function calling both
+# took 7 s more to compile than the two together (LLVM optimises the callees again).
+#
+# The loops are written for the compiler (measured with benchmarks/run.py):
 # * Euler inlines ``rhs`` (numba IR ``inline="always"``): a numba call passes every array
 #   as a dozen scalars, and that call cost as much as the element loop itself.
 # * Nothing inside a loop takes arrays through a helper together with an exit from the
 #   loop (the divergence check): numba then keeps reference-count updates -- atomic
 #   instructions -- on every step, which made a step several times slower. The
 #   finiteness check is therefore written out where the state is advanced.
-# * RK4 keeps ``rhs`` a call: inlined four times, the loop grew slower.
+# * RK4 keeps ``rhs`` a call: its four copies inlined gained only ~6 % (not the target)
+#   for more compile time.
 # * Both allocate their working arrays themselves and write the base motion out: the same
 #   lines through a helper (a returned tuple of arrays, ``_segment`` + ``base_motion``)
 #   made the RK4 loop 2-3x slower, again by reference counting.
@@ -369,12 +335,12 @@ def _has_absorber(ei):
 
 
 @njit(cache=True, error_model="numpy")
-def _run_euler(
+def run_euler(
     dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
     exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
 ):
-    """Forward Euler ``u += dt v``, ``v += dt a(u, v)`` (both from the old state); see
-    :func:`run_fixed`."""
+    """Forward Euler ``u += dt v``, ``v += dt a(u, v)`` (both from the old state); the
+    arguments and the result are described above."""
     nn = u_init.shape[0]
     ne = ei.shape[0]
     ns = S.shape[0]
@@ -444,12 +410,13 @@ def _run_euler(
 
 
 @njit(cache=True, error_model="numpy")
-def _run_rk4(
+def run_rk4(
     dt, n_settle, n_window, stride, n_rec, minv, ei, ep, tx, ty, S,
     exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
 ):
-    """Classical fourth-order Runge-Kutta; see :func:`run_fixed`. The permanent sets of
-    crush absorbers are frozen over a step's stages and updated at its start."""
+    """Classical fourth-order Runge-Kutta, arguments and result as :func:`run_euler`. The
+    permanent sets of crush absorbers are frozen over a step's stages and updated at its
+    start."""
     nn = u_init.shape[0]
     ne = ei.shape[0]
     ns = S.shape[0]
@@ -901,8 +868,8 @@ def run_fixed_batch(
     method, dt, n_settle, n_window, minv, ei, ep, tx, ty, S,
     exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
 ):
-    """``run_fixed`` (peaks only) over runs stacked along the first axis of every
-    per-run array, in parallel. ``ei`` and ``S`` are shared (same structure).
+    """:func:`run_euler` (``method == 0``) or :func:`run_rk4` (``1``), peaks only, over
+    runs stacked along the first axis of every per-run array, in parallel. ``ei`` and ``S`` are shared (same structure).
 
     Returns ``(status[R], fail_step[R], fail_where[R], rhs_evals[R], peaks[R, 5, C])``.
     """
@@ -914,11 +881,18 @@ def run_fixed_batch(
     evals = np.zeros(runs, dtype=np.int64)
     peaks = np.zeros((runs, 5, nc))
     for r in prange(runs):
-        out = run_fixed(
-            method, dt, n_settle, n_window, 1, 0, minv[r], ei, ep[r], tx[r], ty[r], S,
-            exc_code[r], exc_p[r], ex_t[r], ex_a[r], ex_s[r], ex_v[r], ex_u[r],
-            u_init[r], v_init[r], p_init[r],
-        )
+        if method == 0:
+            out = run_euler(
+                dt, n_settle, n_window, 1, 0, minv[r], ei, ep[r], tx[r], ty[r], S,
+                exc_code[r], exc_p[r], ex_t[r], ex_a[r], ex_s[r], ex_v[r], ex_u[r],
+                u_init[r], v_init[r], p_init[r],
+            )
+        else:
+            out = run_rk4(
+                dt, n_settle, n_window, 1, 0, minv[r], ei, ep[r], tx[r], ty[r], S,
+                exc_code[r], exc_p[r], ex_t[r], ex_a[r], ex_s[r], ex_v[r], ex_u[r],
+                u_init[r], v_init[r], p_init[r],
+            )
         status[r] = out[0]
         fail_step[r] = out[1]
         fail_where[r] = out[2]

@@ -5,9 +5,9 @@ from the plain-Python laws (:meth:`sbhm.elements.Element.force`,
 :meth:`sbhm.elements.CrushAbsorber.update_state`), base motion from
 ``excitation.evaluate(t)``. It is *not* optimised. It serves two purposes:
 
-* the cross-check of the compiled kernel (:func:`sbhm.solvers.kernel.run_fixed` with
-  ``method == 0``): both integrate the same equations in the same order, so their peaks
-  agree to rounding (``tests/test_reference.py``);
+* the cross-check of the compiled kernel (:func:`sbhm.solvers.kernel.run_euler`): both
+  integrate the same equations in the same order, so their peaks agree to rounding
+  (``tests/test_reference.py``);
 * the "straightforward pure-Python loop" baseline of ``benchmarks/run.py``.
 
 Equations (DESIGN.md §2.1, §2.6). Node displacements ``u`` are positive upward, the base
