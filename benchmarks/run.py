@@ -4,12 +4,14 @@ Run as ``python benchmarks/run.py [--quick]`` (a plain script, not a test). It p
 machine and a table ``case | sbhm [s] | baseline [s] | ratio (baseline / sbhm)``:
 
 * **one paper run** -- SBHM, 10 m/s upthrow, explicit Euler, dt = 1e-5 s, settle 3.0 s
-  then a 0.5 s window (350 000 steps), peaks only. sbhm time: best of several in-process
-  ``sbhm.simulate`` calls after a first (compiling / cache-loading) call, and the kernel
+  then a 0.5 s window (350 000 steps), peaks only. sbhm time: best in-process
+  ``sbhm.simulate`` call after a first (compiling / cache-loading) call, and the kernel
   alone (``sbhm.solvers.kernel.run_euler`` on pre-packed arrays).
 * **C loop** -- ``benchmarks/sbhm_loop.c``, the same equations in plain C, compiled now
   with ``cc -O2``; fed the SBHM tables exported from ``sbhm.load_model("sbhm")``. It times
-  its own loop; its peaks are compared with sbhm's.
+  its own loop; its peaks are compared with sbhm's. The sbhm and C timings are taken in
+  alternating rounds (5 x 4 calls each), so that a slow spell of a shared machine
+  affects all of them alike; each figure is the best over all rounds.
 * **pure Python** -- :func:`sbhm.solvers.reference.run_euler_reference` on a shorter run,
   scaled linearly per step to 350 000 steps.
 * **scipy solve_ivp** RK45 and LSODA on the window only (from the static equilibrium),
@@ -93,15 +95,15 @@ def machine() -> str:
 # --------------------------------------------------------------------------- sbhm
 
 
-def paper_run(model: sbhm.Model, exc, repeats: int) -> tuple[float, float, np.ndarray]:  # type: ignore[no-untyped-def]
-    """Best simulate() time, best kernel-only time, and the peak array."""
+def paper_calls(model: sbhm.Model, exc):  # type: ignore[no-untyped-def]
+    """``(simulate call, kernel-only call, peak array)`` of the paper run; the first
+    simulate() call (compile or cache load) is made and timed here."""
     def call() -> sbhm.Result:
         return sbhm.simulate(model, exc, duration=WINDOW, solver="euler", dt=DT, settle=SETTLE, output_dt=None)
 
     t0 = time.perf_counter()
     first = call()
     print(f"  first simulate() call (numba compile or cache load): {time.perf_counter() - t0:.3g} s")
-    t_sim, _ = best_of(call, repeats)
 
     pm, pe = pack_model(model), pack_excitation(exc)
     n = len(model.node_names)
@@ -114,9 +116,28 @@ def paper_run(model: sbhm.Model, exc, repeats: int) -> tuple[float, float, np.nd
             pe.code, pe.params, pe.t, pe.a, pe.s, pe.v, pe.u, zeros, zeros, p0,
         )
 
-    t_kernel, out = best_of(kernel_call, repeats)
-    assert np.array_equal(np.asarray(out[4]), first.peak_array), "kernel-only and simulate() peaks differ"
-    return t_sim, t_kernel, first.peak_array
+    assert np.array_equal(np.asarray(kernel_call()[4]), first.peak_array), "kernel-only and simulate() peaks differ"
+    return call, kernel_call, first.peak_array
+
+
+def interleaved(model: sbhm.Model, exc, peaks: np.ndarray, sim_call, kernel_call, rounds: int, repeats: int):  # type: ignore[no-untyped-def]
+    """Best times [s] of simulate(), the kernel alone and the C loop (None without a
+    compiler), measured in ``rounds`` alternating rounds of ``repeats`` calls each, so
+    that a slow spell of this shared machine hits all three alike."""
+    exe_dir = tempfile.TemporaryDirectory()
+    exe = build_c_loop(Path(exe_dir.name))
+    t_sim = t_kernel = t_c = math.inf
+    c_peaks = None
+    for _ in range(rounds):
+        t_sim = min(t_sim, best_of(sim_call, repeats)[0])
+        t_kernel = min(t_kernel, best_of(kernel_call, repeats)[0])
+        if exe is not None:
+            seconds, c_peaks = run_c_loop(exe, model, exc, repeats)
+            t_c = min(t_c, seconds)
+    exe_dir.cleanup()
+    if c_peaks is not None:
+        compare_c_peaks(model, c_peaks, peaks)
+    return t_sim, t_kernel, (t_c if exe is not None else None)
 
 
 # --------------------------------------------------------------------------- C baseline
@@ -150,30 +171,35 @@ def c_input(model: sbhm.Model, exc, n_settle: int, n_window: int, repeats: int) 
     return "\n".join(lines) + "\n"
 
 
-def c_baseline(model: sbhm.Model, exc, peaks: np.ndarray, repeats: int) -> float | None:  # type: ignore[no-untyped-def]
+def build_c_loop(where: Path) -> Path | None:
+    """Compile benchmarks/sbhm_loop.c into ``where``; None (and a message) without a compiler."""
     cc = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
     if cc is None:
         print("  C loop: skipped (no C compiler `cc` found)")
         return None
-    with tempfile.TemporaryDirectory() as tmp:
-        exe = Path(tmp) / "sbhm_loop"
-        src = HERE / "sbhm_loop.c"
-        # -ffp-contract=off: no fused multiply-add, so the C loop rounds like the kernel
-        # (numba does not contract either); fall back to plain -O2 if the flag is unknown
-        for flags in (["-O2", "-ffp-contract=off"], ["-O2"]):
-            build = subprocess.run([cc, *flags, str(src), "-o", str(exe)], capture_output=True, text=True)
-            if build.returncode == 0:
-                break
-        else:
-            print(f"  C loop: skipped (compile failed: {build.stderr.strip()[:200]})")
-            return None
-        version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[:1]
-        print(f"  C loop: {cc} {' '.join(flags)} ({version[0] if version else '?'})")
-        n_settle, n_window = int(round(SETTLE / DT)), int(round(WINDOW / DT))
-        run = subprocess.run(
-            [str(exe)], input=c_input(model, exc, n_settle, n_window, repeats), capture_output=True, text=True, check=True
-        )
-    seconds = None
+    exe = where / "sbhm_loop"
+    src = HERE / "sbhm_loop.c"
+    # -ffp-contract=off: no fused multiply-add, so the C loop rounds like the kernel
+    # (numba does not contract either); fall back to plain -O2 if the flag is unknown
+    for flags in (["-O2", "-ffp-contract=off"], ["-O2"]):
+        build = subprocess.run([cc, *flags, str(src), "-o", str(exe)], capture_output=True, text=True)
+        if build.returncode == 0:
+            break
+    else:
+        print(f"  C loop: skipped (compile failed: {build.stderr.strip()[:200]})")
+        return None
+    version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[:1]
+    print(f"  C loop: {cc} {' '.join(flags)} ({version[0] if version else '?'})")
+    return exe
+
+
+def run_c_loop(exe: Path, model: sbhm.Model, exc, repeats: int) -> tuple[float, np.ndarray]:  # type: ignore[no-untyped-def]
+    """Best loop time [s] the C program measured over ``repeats`` runs, and its peaks."""
+    n_settle, n_window = int(round(SETTLE / DT)), int(round(WINDOW / DT))
+    run = subprocess.run(
+        [str(exe)], input=c_input(model, exc, n_settle, n_window, repeats), capture_output=True, text=True, check=True
+    )
+    seconds = math.nan
     c_peaks = np.zeros((5, len(model.elements)))
     for line in run.stdout.splitlines():
         parts = line.split()
@@ -181,6 +207,10 @@ def c_baseline(model: sbhm.Model, exc, peaks: np.ndarray, repeats: int) -> float
             seconds = float(parts[1])
         elif parts[0] == "peak":
             c_peaks[:, int(parts[1])] = [float(x) for x in parts[2:7]]
+    return seconds, c_peaks
+
+
+def compare_c_peaks(model: sbhm.Model, c_peaks: np.ndarray, peaks: np.ndarray) -> None:
     ne = len(model.elements)
     ours = peaks[:, :ne]
     forces = [0, 1, 3]
@@ -192,7 +222,6 @@ def c_baseline(model: sbhm.Model, exc, peaks: np.ndarray, repeats: int) -> float
         f"sbhm {ours[1, lumbar]:.10g} N at {ours[2, lumbar] * 1e3:.5g} ms"
     )
     print(f"  C loop vs sbhm, all element peaks: max relative force difference {rel:.2e}, max time difference {dtime:.2e} s")
-    return seconds
 
 
 # --------------------------------------------------------------------------- pure Python
@@ -327,14 +356,14 @@ def main() -> None:
     print(f"case: SBHM, upthrow {PEAK_VELOCITY:g} m/s, euler dt {DT:g} s, settle {SETTLE:g} s + window {WINDOW:g} s "
           f"= {PAPER_STEPS} steps, peaks only")
 
-    repeats = 3 if quick else 10
-    t_sim, t_kernel, peaks = paper_run(model, exc, repeats)
-    row("one paper run: simulate()", t_sim, None, f"best of {repeats}, after a first call")
-    row("one paper run: kernel only", t_kernel, None, f"run_euler on packed arrays, best of {repeats}")
-
-    t_c = c_baseline(model, exc, peaks, repeats)
+    rounds, repeats = (2, 3) if quick else (5, 4)
+    sim_call, kernel_call, peaks = paper_calls(model, exc)
+    t_sim, t_kernel, t_c = interleaved(model, exc, peaks, sim_call, kernel_call, rounds, repeats)
+    how = f"best of {rounds} x {repeats}, rounds alternating with the C loop"
+    row("one paper run: simulate()", t_sim, None, f"{how}, after a first call")
+    row("one paper run: kernel only", t_kernel, None, f"run_euler on packed arrays, {how}")
     if t_c is not None:
-        row("C loop (cc -O2) vs simulate()", t_sim, t_c, f"C times its own loop, best of {repeats}")
+        row("C loop (cc -O2) vs simulate()", t_sim, t_c, f"C times its own loop, {how}")
         row("C loop (cc -O2) vs kernel only", t_kernel, t_c, "")
 
     settle, window = (0.005, 0.005) if quick else (0.05, 0.05)

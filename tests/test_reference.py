@@ -175,3 +175,34 @@ def test_divergence_is_reported_at_the_same_step_and_element_as_the_reference(se
     assert compiled.value.time == pytest.approx(python.value.time, abs=1e-3 * DT)
     assert compiled.value.where == f"element {python.value.where!r}"
     assert -0.05 < python.value.time < 0.5
+
+
+def test_summed_and_single_element_sections_match_reference() -> None:
+    # Wan-Schimmels sums two elements in its lumbar and thoracic sections; its other
+    # sections are single elements, which the compiled loops track through their element
+    model = sbhm.load_model("wan-schimmels-1995", seat=True)
+    assert any(len(s.elements) > 1 for s in model.sections)
+    _run_both(model, sbhm.upthrow(peak_velocity=10.0), 0.05, None)
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_section_series_and_peaks_are_the_sums_of_element_forces(solver: str) -> None:
+    # Every stored section sample is S @ F of the same step, bit for bit, and every
+    # section peak is the extreme of its own series (sampled at every step), with its time
+    model = sbhm.load_model("wan-schimmels-1995", seat=True)
+    res = sbhm.simulate(model, sbhm.upthrow(peak_velocity=10.0), duration=0.05, solver=solver, dt=DT, output_dt=DT)
+    S = pack_model(model).S
+    expected = np.zeros_like(res.section_force)
+    for s in range(S.shape[0]):
+        for e in range(S.shape[1]):
+            expected[:, s] += S[s, e] * res.element_force[:, e]
+    np.testing.assert_array_equal(res.section_force, expected)
+    for name, peak in res.peaks().items():
+        series = res.section(name)
+        assert peak.initial_N == series[0]
+        assert peak.max_compression_N == max(series.max(), 0.0)
+        assert peak.max_tension_N == max(-series.min(), 0.0)
+        if peak.max_compression_N > 0.0:
+            assert peak.t_max_compression_s == res.time[np.argmax(series)]
+        if peak.max_tension_N > 0.0:
+            assert peak.t_max_tension_s == res.time[np.argmin(series)]

@@ -283,6 +283,78 @@ def _track_value(c, f, t, peaks):
         peaks[4, c] = t
 
 
+@njit(cache=True, error_model="numpy")
+def _section_aliases(S):
+    """For each section the element it equals exactly (one coefficient 1, the others 0;
+    every section of the built-in models is one), else -1. The fixed-step loops track an
+    alias's element only and copy its peaks at the end: the same numbers, half the peak
+    bookkeeping per window step for the built-in models."""
+    ns, ne = S.shape
+    alias = np.full(ns, -1, dtype=np.int64)
+    for s in range(ns):
+        only = -1
+        for e in range(ne):
+            if S[s, e] == 0.0:
+                continue
+            if S[s, e] == 1.0 and only == -1:
+                only = e
+            else:
+                only = -2
+                break
+        if only >= 0:
+            alias[s] = only
+    return alias
+
+
+@njit(cache=True, error_model="numpy")
+def _own_sections(alias):
+    """Indices of the sections that alias no element (those the loops sum and track)."""
+    return np.nonzero(alias < 0)[0]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _track_fixed(t, force, S, own, chan, peaks, first):
+    """:func:`_track` for the fixed-step loops: elements and the sections in ``own``;
+    aliased sections are left to :func:`_fill_aliases` and :func:`_alias_peaks`."""
+    ne = force.shape[0]
+    for e in range(ne):
+        f = force[e]
+        chan[e] = f
+        if first:
+            peaks[0, e] = f
+        _track_value(e, f, t, peaks)
+    for i in range(own.shape[0]):
+        s = own[i]
+        a = 0.0
+        for e in range(ne):
+            a += S[s, e] * force[e]
+        chan[ne + s] = a
+        if first:
+            peaks[0, ne + s] = a
+        _track_value(ne + s, a, t, peaks)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _fill_aliases(chan, force, alias):
+    """Channel values of the aliased sections: ``0.0 + force`` is bit for bit ``S @ F``
+    for a row with a single 1 (a sum of a force and signed zeros)."""
+    ne = force.shape[0]
+    for s in range(alias.shape[0]):
+        if alias[s] >= 0:
+            chan[ne + s] = 0.0 + force[alias[s]]
+
+
+@njit(cache=True, error_model="numpy")
+def _alias_peaks(peaks, alias, ne):
+    """Copy the peaks of each aliased section from its element (see :func:`_track_fixed`)."""
+    for s in range(alias.shape[0]):
+        e = alias[s]
+        if e >= 0:
+            peaks[0, ne + s] = 0.0 + peaks[0, e]
+            for row in range(1, 5):
+                peaks[row, ne + s] = peaks[row, e]
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def _record(rec, row, u, v, acc, delta, chan):
     nn = u.shape[0]
@@ -358,6 +430,8 @@ def run_euler(
     seg = -1
     n_knots = ex_t.shape[0]
     has_absorber = _has_absorber(ei)
+    alias = _section_aliases(S)
+    own = _own_sections(alias)
     n_total = n_settle + n_window
     status = STATUS_OK
     fail_step = 0
@@ -380,8 +454,9 @@ def run_euler(
             _update_sets(t, u, ei, ep, pset)
         if k >= n_settle:
             w = k - n_settle
-            _track(t, force, S, chan, peaks, w == 0)
+            _track_fixed(t, force, S, own, chan, peaks, w == 0)
             if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
+                _fill_aliases(chan, force, alias)
                 _record(rec, w // stride, u, v, acc, delta, chan)
         # x * 0.0 is 0 for finite x and NaN otherwise: one sum tests the whole state
         # (the base, driven by a finite excitation, needs no test)
@@ -406,6 +481,7 @@ def run_euler(
         # node as step k's (tested against the plain-Python loop)
         fail_step = k - n_settle
         fail_where = _first_bad(u, v, acc, force)
+    _alias_peaks(peaks, alias, ne)
     return (status, fail_step, fail_where, k + 1, peaks, rec, u, v, pset)
 
 
@@ -442,6 +518,8 @@ def run_rk4(
     seg = -1
     n_knots = ex_t.shape[0]
     has_absorber = _has_absorber(ei)
+    alias = _section_aliases(S)
+    own = _own_sections(alias)
     rhs_evals = 0
     n_total = n_settle + n_window
     for k in range(n_total + 1):
@@ -463,8 +541,9 @@ def run_rk4(
             _update_sets(t, u, ei, ep, pset)
         if k >= n_settle:
             w = k - n_settle
-            _track(t, force, S, chan, peaks, w == 0)
+            _track_fixed(t, force, S, own, chan, peaks, w == 0)
             if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
+                _fill_aliases(chan, force, alias)
                 _record(rec, w // stride, u, v, acc, delta, chan)
         if k == n_total:
             break
@@ -494,6 +573,7 @@ def run_rk4(
         for i in range(1, nn):
             u[i] += dt / 6.0 * (ku[0, i] + 2.0 * ku[1, i] + 2.0 * ku[2, i] + ku[3, i])
             v[i] += dt / 6.0 * (kv[0, i] + 2.0 * kv[1, i] + 2.0 * kv[2, i] + kv[3, i])
+    _alias_peaks(peaks, alias, ne)
     return (STATUS_OK, 0, 0, rhs_evals, peaks, rec, u, v, pset)
 
 

@@ -67,7 +67,6 @@ def static_equilibrium(model: Model) -> Equilibrium:
         from scipy.optimize import root  # imported here: scipy.optimize costs ~0.4 s at import
 
         sol = root(lambda x: _residual(model, x, index), start, method="hybr", options={"xtol": 1e-13})
-        sol = root(lambda x: _residual(model, x, index), start, method="hybr", options={"xtol": 1e-13})
         res = np.max(np.abs(_residual(model, sol.x, index)))
         if best is None or res < best[1]:
             best = (sol.x, res)
