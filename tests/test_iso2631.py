@@ -256,7 +256,7 @@ def test_metrics_bad_input():
         vibration_metrics(x[:999], fs, "k")  # 0.999 s < tau = 1 s
     with pytest.raises(InputError, match="at least 2"):
         vibration_metrics(x[:1], fs, weighting=None)
-    with pytest.raises(InputError, match="1-D"):
+    with pytest.raises(InputError, match="one-dimensional"):
         vibration_metrics(np.ones((2, 2000)), fs, "k")
     with pytest.raises(InputError, match="tau"):
         vibration_metrics(x, fs, "k", tau=0.0)

@@ -56,6 +56,7 @@ from typing import Literal
 import numpy as np
 from scipy import signal as _sps
 
+from sbhm.criteria.limits import _series
 from sbhm.elements import _finite
 from sbhm.errors import InputError
 
@@ -264,22 +265,6 @@ def weighting_sos(fs: float, weighting: str = "k") -> np.ndarray:
     return np.vstack(rows)
 
 
-def _signal(x, name: str = "signal") -> np.ndarray:
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a 1-D array of numbers") from None
-    if a.ndim != 1:
-        raise InputError(f"{name} must be a 1-D array, got {a.ndim} dimensions")
-    if a.size < 2:
-        raise InputError(f"{name} must have at least 2 samples, got {a.size}")
-    bad = ~np.isfinite(a)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"{name} must be finite: sample {i} is {a[i]}")
-    return a
-
-
 def _initial(initial: str) -> str:
     if initial not in _INITIAL:
         raise InputError(f"initial must be 'steady' or 'zero', got {initial!r}")
@@ -345,7 +330,7 @@ def weight(signal, fs: float, weighting: str = "k", *, initial: Literal["steady"
     ----------
     ISO 2631-1:1997 Annex A; ISO 8041-1:2017; DESIGN §4.
     """
-    x = _signal(signal)
+    x = _series("signal", signal)
     sos = weighting_sos(fs, weighting)
     return _sosfilt(sos, x, _initial(initial))
 
@@ -367,7 +352,7 @@ def running_rms(a_w, fs: float, tau: float = 1.0) -> np.ndarray:
     InputError
         ``tau`` not positive, or the record is shorter than ``τ``.
     """
-    x = _signal(a_w, "a_w")
+    x = _series("a_w", a_w)
     fs = _fs_number(fs)
     tau = _tau(tau, fs)
     m = int(round(tau * fs))
@@ -474,7 +459,7 @@ def vibration_metrics(
     ----------
     ISO 2631-1:1997 §6.1, §6.2.1, §6.3.1, §6.3.2.
     """
-    x = _signal(signal)
+    x = _series("signal", signal)
     if weighting is None:
         fs = _fs_number(fs)
         aw = x
@@ -609,7 +594,7 @@ def spine_response(signal, fs: float, *, initial: Literal["steady", "zero"] = "s
     500 Hz, −0.3 % at 1000 Hz; 50-ms shocks within 0.7 % from 160 Hz. Use fs >= 1000 Hz for
     shocks shorter than about 50 ms.
     """
-    x = _signal(signal)
+    x = _series("signal", signal)
     return _sosfilt(spine_sos(fs), x, _initial(initial))
 
 
@@ -620,7 +605,7 @@ def positive_peaks(response) -> np.ndarray:
     sample equal to 0 ends a run. Runs cut by the start or the end of the record count (the
     record's ends act as crossings). Negative excursions contribute nothing. O(n).
     """
-    y = _signal(response, "response")
+    y = _series("response", response)
     pos = y > 0.0
     if not pos.any():
         return np.zeros(0)
@@ -843,7 +828,7 @@ def iso2631_5(
         Bad sampling rate (< 160 Hz), NaN/inf samples, record shorter than ≈ 0.203 s, bad sex,
         non-positive durations, or an age range where ``Su <= Sstat``.
     """
-    x = _signal(signal)
+    x = _series("signal", signal)
     c = _sex(sex)
     fs = _check_fs(fs, MIN_FS_SPINE, "the ISO 2631-5 spine model (its 420 rad/s pole needs fs > 134 Hz)")
     duration = x.size / fs

@@ -115,7 +115,9 @@ class Criterion:
 
 
 def _series(name: str, values: Any, *, min_samples: int = 2) -> np.ndarray:
-    """Return ``values`` as a finite 1-D float array of at least ``min_samples`` samples."""
+    """Return ``values`` as a finite 1-D float array of at least ``min_samples`` samples.
+
+    The one input check of the criteria's sampled signals (``name`` starts each message)."""
     try:
         arr = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
@@ -126,8 +128,10 @@ def _series(name: str, values: Any, *, min_samples: int = 2) -> np.ndarray:
         raise InputError(
             f"{name} needs at least {min_samples} sample{'s' if min_samples > 1 else ''}, got {arr.size}"
         )
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite (no NaN or inf)")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"{name} must be finite (no NaN or inf): sample {i} is {arr[i]}")
     return arr
 
 
