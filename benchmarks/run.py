@@ -124,17 +124,16 @@ def interleaved(model: sbhm.Model, exc, peaks: np.ndarray, sim_call, kernel_call
     """Best times [s] of simulate(), the kernel alone and the C loop (None without a
     compiler), measured in ``rounds`` alternating rounds of ``repeats`` calls each, so
     that a slow spell of this shared machine hits all three alike."""
-    exe_dir = tempfile.TemporaryDirectory()
-    exe = build_c_loop(Path(exe_dir.name))
     t_sim = t_kernel = t_c = math.inf
     c_peaks = None
-    for _ in range(rounds):
-        t_sim = min(t_sim, best_of(sim_call, repeats)[0])
-        t_kernel = min(t_kernel, best_of(kernel_call, repeats)[0])
-        if exe is not None:
-            seconds, c_peaks = run_c_loop(exe, model, exc, repeats)
-            t_c = min(t_c, seconds)
-    exe_dir.cleanup()
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = build_c_loop(Path(tmp))
+        for _ in range(rounds):
+            t_sim = min(t_sim, best_of(sim_call, repeats)[0])
+            t_kernel = min(t_kernel, best_of(kernel_call, repeats)[0])
+            if exe is not None:
+                seconds, c_peaks = run_c_loop(exe, model, exc, repeats)
+                t_c = min(t_c, seconds)
     if c_peaks is not None:
         compare_c_peaks(model, c_peaks, peaks)
     return t_sim, t_kernel, (t_c if exe is not None else None)

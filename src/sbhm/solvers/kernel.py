@@ -949,7 +949,8 @@ def run_fixed_batch(
     exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
 ):
     """:func:`run_euler` (``method == 0``) or :func:`run_rk4` (``1``), peaks only, over
-    runs stacked along the first axis of every per-run array, in parallel. ``ei`` and ``S`` are shared (same structure).
+    runs stacked along the first axis of every per-run array, in parallel. ``ei`` and
+    ``S`` are shared (same structure).
 
     Returns ``(status[R], fail_step[R], fail_where[R], rhs_evals[R], peaks[R, 5, C])``.
     """
