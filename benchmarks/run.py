@@ -198,7 +198,7 @@ def run_c_loop(exe: Path, model: sbhm.Model, exc, repeats: int) -> tuple[float, 
     run = subprocess.run(
         [str(exe)], input=c_input(model, exc, n_settle, n_window, repeats), capture_output=True, text=True, check=True
     )
-    seconds = math.nan
+    seconds = None
     c_peaks = np.zeros((5, len(model.elements)))
     for line in run.stdout.splitlines():
         parts = line.split()
@@ -206,6 +206,8 @@ def run_c_loop(exe: Path, model: sbhm.Model, exc, repeats: int) -> tuple[float, 
             seconds = float(parts[1])
         elif parts[0] == "peak":
             c_peaks[:, int(parts[1])] = [float(x) for x in parts[2:7]]
+    if seconds is None:
+        raise SystemExit(f"the C loop printed no loop_seconds line:\n{run.stdout[:500]}")
     return seconds, c_peaks
 
 

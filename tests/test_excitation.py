@@ -225,6 +225,10 @@ def test_sine():
         sbhm.sine(1.0, 0.0)
     with pytest.raises(InputError, match="amplitude"):
         sbhm.sine(-1.0, 1.0)
+    for tiny in (1e-160, 1e-170):  # A / w^2 overflows (1e-170: w^2 itself underflows to 0)
+        with pytest.raises(InputError, match="too low"):
+            sbhm.sine(1.0, tiny)
+    assert sbhm.sine(0.0, 1e-170).amplitude == 0.0
 
 
 def test_no_motion():

@@ -18,6 +18,7 @@ import sbhm
 from sbhm.solvers import kernel as K
 from sbhm.solvers.packing import pack_excitation, pack_model
 from sbhm.solvers.reference import PEAK_ROWS, run_euler_reference
+from sbhm.excitation import Sine
 from sbhm.solvers.static import static_equilibrium
 
 DT = 1e-5  # [s], the paper's step
@@ -206,3 +207,19 @@ def test_section_series_and_peaks_are_the_sums_of_element_forces(solver: str) ->
             assert peak.t_max_compression_s == res.time[np.argmax(series)]
         if peak.max_tension_N > 0.0:
             assert peak.t_max_tension_s == res.time[np.argmin(series)]
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4"])
+def test_a_non_finite_base_motion_is_reported_at_the_base(solver: str) -> None:
+    # sbhm.sine() refuses this; built directly, the sine's displacement A / w^2 overflows
+    # (NaN at t = 0). The mass sits on a contact, whose NaN deflection gives no force, so
+    # only the base itself is non-finite: both loops must still stop at the first step.
+    model = sbhm.Model(
+        "on a contact",
+        (sbhm.Node("mass", 1.0),),
+        (sbhm.Element("support", sbhm.BASE, "mass", sbhm.Contact(sbhm.LinearSpring(1e4), 10.0)),),
+    )
+    with pytest.raises(sbhm.DivergenceError) as info:
+        sbhm.simulate(model, Sine(1.0, 1e-160), duration=0.001, solver=solver, dt=DT, settle=0.0)
+    assert info.value.time == 0.0
+    assert info.value.where == "node 'base'"

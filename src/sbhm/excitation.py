@@ -226,10 +226,15 @@ def half_sine(peak: float, duration: float, start: float = 0.0) -> HalfSine:
 
 def sine(amplitude: float, frequency: float) -> Sine:
     """Sinusoidal vibration: acceleration amplitude [m/s^2] at ``frequency`` [Hz]."""
-    return Sine(
-        _finite("sine amplitude [m/s^2]", amplitude, minimum=0.0),
-        _finite("sine frequency [Hz]", frequency, minimum=0.0, strict=True),
-    )
+    a = _finite("sine amplitude [m/s^2]", amplitude, minimum=0.0)
+    f = _finite("sine frequency [Hz]", frequency, minimum=0.0, strict=True)
+    w = 2 * math.pi * f
+    if not math.isfinite(a / w / w):  # in two steps: w**2 can underflow to 0
+        raise InputError(
+            f"sine frequency [Hz] = {f:g} is too low for amplitude {a:g} m/s^2: the base "
+            "displacement amplitude A/(2 pi f)^2 is not a finite number"
+        )
+    return Sine(a, f)
 
 
 def no_motion() -> PiecewiseAcceleration:

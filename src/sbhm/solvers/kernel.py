@@ -286,9 +286,9 @@ def _track_value(c, f, t, peaks):
 @njit(cache=True, error_model="numpy")
 def _section_aliases(S):
     """For each section the element it equals exactly (one coefficient 1, the others 0;
-    every section of the built-in models is one), else -1. The fixed-step loops track an
-    alias's element only and copy its peaks at the end: the same numbers, half the peak
-    bookkeeping per window step for the built-in models."""
+    all sections of the built-in models but Wan-Schimmels' lumbar and thoracic sums),
+    else -1. The fixed-step loops track an alias's element only and copy its peaks at the
+    end: the same numbers, about half the peak bookkeeping per window step."""
     ns, ne = S.shape
     alias = np.full(ns, -1, dtype=np.int64)
     for s in range(ns):
@@ -380,17 +380,19 @@ def _record(rec, row, u, v, acc, delta, chan):
 #                         exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init)
 # Steps run from window time -n_settle * dt to n_window * dt; peaks are taken at every
 # step of the window, samples every `stride` steps (`n_rec` rows, 0 for peaks only).
-# Both return (status, fail_step, fail_where, rhs_evals, peaks, rec, u, v, pset).
+# Both return (status, fail_step, fail_where, rhs_evals, peaks, rec, u, v, pset); after a
+# divergence only the first four are meaningful (the rest hold the failing step's values).
 # They are separate entry points, chosen in Python: one compiled function calling both
 # took 7 s more to compile than the two together (LLVM optimises the callees again).
 #
 # The loops are written for the compiler (measured with benchmarks/run.py):
 # * Euler inlines ``rhs`` (numba IR ``inline="always"``): a numba call passes every array
 #   as a dozen scalars, and that call cost as much as the element loop itself.
-# * Nothing inside a loop takes arrays through a helper together with an exit from the
-#   loop (the divergence check): numba then keeps reference-count updates -- atomic
-#   instructions -- on every step, which made a step several times slower. The
-#   finiteness check is therefore written out where the state is advanced.
+# * Nothing inside the Euler loop takes arrays through a helper together with an exit
+#   from the loop (the divergence check): numba then kept reference-count updates --
+#   atomic instructions -- on every step, which made a step 2 to 6 times slower. The
+#   finiteness check is therefore written out where the state is advanced. (RK4 keeps
+#   its ``_all_finite`` helper and early return: it is not the benchmarked solver.)
 # * RK4 keeps ``rhs`` a call: its four copies inlined gained only ~6 % (not the target)
 #   for more compile time.
 # * Both allocate their working arrays themselves and write the base motion out: the same
@@ -458,9 +460,9 @@ def run_euler(
             if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
                 _fill_aliases(chan, force, alias)
                 _record(rec, w // stride, u, v, acc, delta, chan)
-        # x * 0.0 is 0 for finite x and NaN otherwise: one sum tests the whole state
-        # (the base, driven by a finite excitation, needs no test)
-        nonfinite = 0.0
+        # x * 0.0 is 0 for finite x and NaN otherwise: one sum tests the whole state,
+        # the base (node 0, not advanced here) included
+        nonfinite = u[0] * 0.0 + v[0] * 0.0 + acc[0] * 0.0
         if k == n_total:
             for i in range(1, nn):
                 nonfinite += u[i] * 0.0 + v[i] * 0.0 + acc[i] * 0.0
@@ -476,9 +478,10 @@ def run_euler(
             break
     fail_where = 0
     if status == STATUS_DIVERGED:
-        # a non-finite u, v or acc of step k leaves u or v non-finite after the update
-        # (inf and NaN persist under + and *), so the state now names the same element or
-        # node as step k's (tested against the plain-Python loop)
+        # step k's forces and accelerations are intact; u and v have been advanced, and a
+        # non-finite u or v stays so (inf and NaN persist under + and *), so this names
+        # the element or node of step k -- unless a finite u or v overflowed in the
+        # update, when a lower-numbered node can be named (the step is exact either way)
         fail_step = k - n_settle
         fail_where = _first_bad(u, v, acc, force)
     _alias_peaks(peaks, alias, ne)

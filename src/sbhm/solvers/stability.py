@@ -8,6 +8,9 @@ from sbhm.model import Model
 from sbhm.solvers.static import state_matrix
 
 
+TOL = 1e-12  # accepted growth |R| - 1 per step (round-off level)
+
+
 def _rk4_amplification(z: np.ndarray) -> np.ndarray:
     return np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)
 
@@ -16,9 +19,9 @@ def stable_steps(A: np.ndarray, method: str) -> np.ndarray:
     """Largest stable step [s] of each system matrix in ``A`` (runs, n, n).
 
     The step is the largest ``h`` with ``|R(h lambda)| <= 1`` for every eigenvalue
-    ``lambda``, ``R`` the method's amplification: ``1 + z`` for Euler, which gives
-    ``h = -2 Re(lambda) / |lambda|^2`` in closed form; the degree-4 Taylor polynomial for
-    RK4, found by bisection along each eigenvalue's ray.
+    ``lambda`` (to ``1 + TOL``, round-off), ``R`` the method's amplification: ``1 + z``
+    for Euler, solved in closed form (``h = -2 Re(lambda) / |lambda|^2`` but for ``TOL``);
+    the degree-4 Taylor polynomial for RK4, found by bisection along each eigenvalue's ray.
     Explicit Euler is never strictly stable on an undamped mode (damping ratio below
     1e-9, or lost in round-off): it grows its amplitude by ``sqrt(1 + (h w)^2)`` per
     step, so such a mode bounds the step at ``h w <= 0.1`` (at most 0.5 % growth per
@@ -32,14 +35,16 @@ def stable_steps(A: np.ndarray, method: str) -> np.ndarray:
     undamped = counts & (lam.real >= -1e-9 * mag) if method == "euler" else np.zeros_like(counts)
     safe = np.where(counts, mag, 1.0)
     if method == "euler":
-        # |1 + h lambda|^2 = 1 + 2 h Re(lambda) + h^2 |lambda|^2 <= 1: closed form
-        lo = np.maximum(-2.0 * lam.real / safe**2, 0.0)
+        # |1 + h lambda| <= 1 + TOL: h^2 |lambda|^2 + 2 h Re(lambda) - (2 TOL + TOL^2) <= 0
+        c = 2.0 * TOL + TOL * TOL
+        re = lam.real / safe
+        lo = (-re + np.sqrt(re * re + c)) / safe
     else:
         lo = np.zeros_like(mag)
         hi = 10.0 / safe
         for _ in range(100):
             mid = 0.5 * (lo + hi)
-            ok = _rk4_amplification(mid * lam) <= 1.0 + 1e-12
+            ok = _rk4_amplification(mid * lam) <= 1.0 + TOL
             lo = np.where(ok, mid, lo)
             hi = np.where(ok, hi, mid)
     bound = np.where(undamped, 0.1 / safe, lo)
