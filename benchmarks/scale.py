@@ -20,6 +20,8 @@ import subprocess
 import sys
 import time
 
+import numpy as np
+
 WORKER = r"""
 import json, resource, sys, time
 import numpy as np, sbhm
@@ -84,14 +86,17 @@ def main(argv: list[str] | None = None) -> None:
     print(f"batch: {runs} SBHM variants x 0.5 s (50 000 euler steps each), settle static: "
           f"{b['wall']:.2f} s wall ({b['wall'] / runs * 1e3:.2f} ms/run), peak RSS {b['rss_mib']:.0f} MiB")
 
-    print("growth with window length (one run, peaks only; marginal = extra time per extra step):")
+    print("growth with window length (one run, peaks only):")
     windows = (0.125, 0.25, 0.5) if args.quick else (0.125, 0.25, 0.5, 1.0, 2.0)
-    previous = None
+    times = []
     for w in windows:
-        t = kernel_time(w)
-        marginal = "" if previous is None else f", marginal {(t - previous[1]) / ((w - previous[0]) / 1e-5) * 1e9:6.1f} ns/step"
-        print(f"  window {w:6.3f} s: {t * 1e3:8.2f} ms{marginal}")
-        previous = (w, t)
+        times.append(kernel_time(w))
+        print(f"  window {w:6.3f} s: {times[-1] * 1e3:8.2f} ms")
+    steps = [w / 1e-5 for w in windows]
+    slope, intercept = np.polyfit(steps, times, 1)
+    worst = max(abs(t - (slope * n + intercept)) / t for n, t in zip(steps, times))
+    print(f"  least-squares line: {slope * 1e9:.1f} ns per window step + {intercept * 1e3:.2f} ms; "
+          f"largest deviation from it {worst:.0%} of the time")
 
     print("growth with the number of runs (simulate_batch, 0.1 s window):")
     for n in ((50, 100, 200) if args.quick else (250, 500, 1000, 2000)):
