@@ -260,20 +260,6 @@ def _all_finite(u, v, acc):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _track(t, force, S, chan, peaks, first):
-    """Update peaks from element forces (and section sums) at time ``t``.
-
-    ``peaks`` rows: 0 initial, 1 max compression, 2 its time, 3 max tension (magnitude),
-    4 its time. Compression and tension start at 0 at t = 0.
-    """
-    _track_chan(force, S, chan)
-    for c in range(chan.shape[0]):
-        if first:
-            peaks[0, c] = chan[c]
-        _track_value(c, chan[c], t, peaks)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def _track_value(c, f, t, peaks):
     if f > peaks[1, c]:
         peaks[1, c] = f
@@ -313,9 +299,14 @@ def _own_sections(alias):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _track_fixed(t, force, S, own, chan, peaks, first):
-    """:func:`_track` for the fixed-step loops: elements and the sections in ``own``;
-    aliased sections are left to :func:`_fill_aliases` and :func:`_alias_peaks`."""
+def _track(t, force, S, sections, chan, peaks, first):
+    """Channel values and peaks at time ``t``: every element, and the sections listed in
+    ``sections`` (``S @ F``; the fixed-step loops leave out aliased sections, see
+    :func:`_fill_aliases` and :func:`_alias_peaks`).
+
+    ``peaks`` rows: 0 initial, 1 max compression, 2 its time, 3 max tension (magnitude),
+    4 its time. Compression and tension start at 0 at t = 0.
+    """
     ne = force.shape[0]
     for e in range(ne):
         f = force[e]
@@ -323,8 +314,8 @@ def _track_fixed(t, force, S, own, chan, peaks, first):
         if first:
             peaks[0, e] = f
         _track_value(e, f, t, peaks)
-    for i in range(own.shape[0]):
-        s = own[i]
+    for i in range(sections.shape[0]):
+        s = sections[i]
         a = 0.0
         for e in range(ne):
             a += S[s, e] * force[e]
@@ -346,7 +337,7 @@ def _fill_aliases(chan, force, alias):
 
 @njit(cache=True, error_model="numpy")
 def _alias_peaks(peaks, alias, ne):
-    """Copy the peaks of each aliased section from its element (see :func:`_track_fixed`)."""
+    """Copy the peaks of each aliased section from its element (see :func:`_track`)."""
     for s in range(alias.shape[0]):
         e = alias[s]
         if e >= 0:
@@ -456,7 +447,7 @@ def run_euler(
             _update_sets(t, u, ei, ep, pset)
         if k >= n_settle:
             w = k - n_settle
-            _track_fixed(t, force, S, own, chan, peaks, w == 0)
+            _track(t, force, S, own, chan, peaks, w == 0)
             if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
                 _fill_aliases(chan, force, alias)
                 _record(rec, w // stride, u, v, acc, delta, chan)
@@ -544,7 +535,7 @@ def run_rk4(
             _update_sets(t, u, ei, ep, pset)
         if k >= n_settle:
             w = k - n_settle
-            _track_fixed(t, force, S, own, chan, peaks, w == 0)
+            _track(t, force, S, own, chan, peaks, w == 0)
             if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
                 _fill_aliases(chan, force, alias)
                 _record(rec, w // stride, u, v, acc, delta, chan)
@@ -671,6 +662,7 @@ def run_adaptive(
     v = v_init.copy()
     pset = p_init.copy()
     peaks = np.zeros((5, ne + ns))
+    all_sections = np.arange(ns)
     rec = np.zeros((n_rec, 3 * nn + 2 * ne + ns))
     chan = np.zeros(ne + ns)
     chan_old = np.zeros(ne + ns)
@@ -721,7 +713,7 @@ def run_adaptive(
     n_steps = 0
     next_rec = 0
     if t >= 0.0:
-        _track(t, force, S, chan, peaks, True)
+        _track(t, force, S, all_sections, chan, peaks, True)
         for c in range(ne + ns):
             chan_old[c] = chan[c]
         if n_rec > 0:
@@ -868,7 +860,7 @@ def run_adaptive(
                 kv[0, i] = acc[i]
         # (otherwise the forces at the step end are those of the last stage)
         if t >= 0.0:
-            _track(t, force, S, chan, peaks, t_old < 0.0 and t == 0.0)
+            _track(t, force, S, all_sections, chan, peaks, t_old < 0.0 and t == 0.0)
             if t_old >= 0.0:
                 # peaks between step ends: real forces at the Hermite-interpolated state
                 # at the midpoint, and at the vertex of the parabola through the three
