@@ -18,7 +18,7 @@ SQ = math.sqrt(1 - Z * Z)
 
 def _shock(t: np.ndarray) -> np.ndarray:
     """An upthrow-like seat acceleration [m/s^2]: 20 ms ramp to 10 m/s, flight at -g, a
-    5 ms roof stop, then the fall (DESIGN.md §2.5 defaults)."""
+    5 ms roof stop, then the fall (docs/physics.md §5 defaults)."""
     a = np.zeros_like(t)
     a[(t >= 0.01) & (t < 0.03)] = 10.0 / 0.02
     a[(t >= 0.03) & (t < 0.08)] = -G
@@ -74,7 +74,7 @@ def test_short_pulse_limit() -> None:
     # An impulse dV gives x = dV e^{-zwt} sin(wd t)/wd, maximal where tan(wd t) = sqrt(1-z^2)/z:
     # x_max = dV/w exp(-z atan(sqrt(1-z^2)/z)/sqrt(1-z^2)), so DRI = (w/g) exp(...) dV.
     k = W / G * math.exp(-Z * math.atan(SQ / Z) / SQ)
-    assert k == pytest.approx(3.96, abs=5e-3)  # the number DESIGN.md quotes
+    assert k == pytest.approx(3.96, abs=5e-3)  # the number docs/criteria.md quotes
     # A 50 us half-sine of about 2 m/s: the finite duration changes the peak by
     # O((w tau)^2) = 7e-6 times a small factor (1.7e-7 measured), so 1e-6 relative. dV is the area of the input as sampled
     # (trapezoid: the integrator treats the input as piecewise linear), 3e-4 below the

@@ -1,4 +1,4 @@
-"""Element laws (DESIGN.md §2.1–2.2): values, signs, unilateral behaviour, the crush
+"""Element laws (docs/physics.md §1–2): values, signs, unilateral behaviour, the crush
 absorber's plasticity and energy, table validation and files, and the compiled kernel
 against the plain-Python reference."""
 

@@ -1,4 +1,4 @@
-"""Base-motion excitations (DESIGN.md §2.5): analytic values, consistency of u0, v0, a0,
+"""Base-motion excitations (docs/physics.md §5): analytic values, consistency of u0, v0, a0,
 validation, CSV records, and the compiled kernel's ``base_motion`` against ``evaluate``."""
 
 from __future__ import annotations

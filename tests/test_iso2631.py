@@ -1,7 +1,7 @@
-"""ISO 2631-1:1997 weightings and metrics, ISO 2631-5:2018 spine dose (DESIGN.md §4).
+"""ISO 2631-1:1997 weightings and metrics, ISO 2631-5:2018 spine dose (docs/criteria.md).
 
 Sources of the reference numbers are given next to each test. The frequency-weighting
-formulas and parameters are those of ISO 2631-1:1997 Annex A / ISO 8041 (DESIGN §4).
+formulas and parameters are those of ISO 2631-1:1997 Annex A / ISO 8041 (docs/criteria.md).
 """
 
 from __future__ import annotations
@@ -286,7 +286,7 @@ def test_spine_model_unit_dc_gain_and_resonance():
 
 
 def test_spine_model_constants_as_published():
-    """The analog model restated from the list in DESIGN §4 (ISO 2631-5:2018): zero
+    """The analog model restated from the list in docs/criteria.md (ISO 2631-5:2018): zero
     (34 rad/s, 0.35), poles (31, 0.21), (230, 0.88), (260, 0.80), (320, 0.40), (380, 0.75),
     (420, 0.65), as H(s) = K (s² + 2ζω s + ω²)/Π(s² + 2ζ_i ω_i s + ω_i²), K for H(0) = 1."""
     zero = (34.0, 0.35)
@@ -323,7 +323,7 @@ def test_positive_peaks_between_zero_crossings():
 
 
 def test_dose_chain_hand_worked():
-    """Hand-worked ISO 2631-5:2018 chain (formulas DESIGN §4), numbers chosen to be exact:
+    """Hand-worked ISO 2631-5:2018 chain (formulas docs/criteria.md), numbers chosen to be exact:
 
     64 peaks of 2 m/s²:  Σ A⁶ = 64·64 = 4096, 4096^{1/6} = 4  ->  Dz = 1.07·4 = 4.28 m/s².
     tm = 450 s, td = 8 h = 28 800 s: td/tm = 64, 64^{1/6} = 2  ->  Dzd = 8.56 m/s².

@@ -49,7 +49,7 @@ def test_static_section_forces_equal_weight_above_the_cut(name: str, seat: bool 
 
 
 def test_published_parameters() -> None:
-    # Boileau & Rakheja (1998) as restated in DESIGN.md §3 and the paper's §2.
+    # Boileau & Rakheja (1998) as restated in docs/models.md and the paper's §2.
     br = sbhm.load_model("boileau-rakheja-1998")
     assert [n.mass for n in br.nodes] == [12.78, 8.62, 28.49, 5.31]
     assert [e.law.spring.k for e in br.elements] == [90_000.0, 162_800.0, 183_000.0, 310_000.0]

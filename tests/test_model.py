@@ -1,4 +1,4 @@
-"""Model validation, graphs, dict/JSON round trips and ``load_model`` (DESIGN.md §2.1–2.3, §3)."""
+"""Model validation, graphs, dict/JSON round trips and ``load_model`` (docs/physics.md §1–3, docs/models.md)."""
 
 from __future__ import annotations
 

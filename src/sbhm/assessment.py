@@ -153,10 +153,10 @@ def assess_signal(time: Any, values: Any, kind: Kind, *, filter: bool = True) ->
     or N compression positive): an acceleration gives ``dri``, ``hic15``, ``hic36`` (and
     ``iso2631_vdv`` for 1 s or more); a force gives ``lumbar_compression``, ``neck_tension``
     and ``neck_compression`` (read the ones that match the channel)."""
-    from sbhm.criteria.limits import _series, _time
+    from sbhm._checks import series, time_column
 
-    v = _series("signal", values, min_samples=3)
-    t = _time(time, v.size, "signal")
+    v = series("signal", values, min_samples=3)
+    t = time_column(time, v.size, "signal")
     criteria: dict[str, Criterion] = {}
     channels: dict[str, Channel] = {}
     notes: list[str] = []

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from sbhm.elements import _finite
+from sbhm._checks import finite
 from sbhm.errors import DivergenceError, InputError
 from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
@@ -72,8 +72,8 @@ def simulate_batch(
             raise InputError(f"{what}: got {count}, expected 1 or {runs} to broadcast against the other argument")
     if solver not in DEFAULT_DT:
         raise InputError(f"solver must be euler or rk4 for simulate_batch, got {solver!r}")
-    step = DEFAULT_DT[solver] if dt is None else _finite("dt [s]", dt, minimum=0.0, strict=True)
-    duration = _finite("duration [s]", duration, minimum=0.0, strict=True)
+    step = DEFAULT_DT[solver] if dt is None else finite("dt [s]", dt, minimum=0.0, strict=True)
+    duration = finite("duration [s]", duration, minimum=0.0, strict=True)
     t_settle = settle_seconds(settle)
     n_window = int(round(duration / step))
     n_settle = 0 if t_settle is None else int(round(t_settle / step))

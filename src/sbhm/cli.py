@@ -1,4 +1,4 @@
-"""The ``sbhm`` command line (DESIGN.md §6).
+"""The ``sbhm`` command line (README.md).
 
     sbhm models [--json]
     sbhm simulate --model sbhm --peak-velocity 10 --out run1

@@ -1,6 +1,6 @@
 """Element laws: springs, dampers, contacts, straps and crush absorbers.
 
-Sign convention (DESIGN.md §2.1): an element joins a ``lower`` node to an ``upper``
+Sign convention (docs/physics.md §1): an element joins a ``lower`` node to an ``upper``
 node; its deflection is ``delta = u_lower - u_upper`` [m] (shortening, compression
 positive), its rate ``delta_dot`` [m/s], and its force [N] is compression positive:
 it pushes the upper node up and the lower node down.
@@ -19,23 +19,10 @@ from typing import Any, Union
 
 import numpy as np
 
+from sbhm._checks import finite
 from sbhm.errors import InputError
 
 
-def _finite(name: str, value: float, *, minimum: float | None = None, strict: bool = False) -> float:
-    """Return ``value`` as float, or raise :class:`InputError` naming ``name``."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise InputError(f"{name} must be finite, got {x}")
-    if minimum is not None:
-        if strict and not x > minimum:
-            raise InputError(f"{name} must be > {minimum:g}, got {x:g}")
-        if not strict and not x >= minimum:
-            raise InputError(f"{name} must be >= {minimum:g}, got {x:g}")
-    return x
 
 
 def _table(name: str, x: Any, y: Any, y_name: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -85,7 +72,7 @@ class LinearSpring:
     k: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "k", _finite("spring stiffness k [N/m]", self.k, minimum=0.0))
+        object.__setattr__(self, "k", finite("spring stiffness k [N/m]", self.k, minimum=0.0))
 
     def force(self, x: float) -> float:
         return self.k * x
@@ -236,7 +223,7 @@ class SpringDamper:
     damping: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "damping", _finite("damping c [N s/m]", self.damping, minimum=0.0))
+        object.__setattr__(self, "damping", finite("damping c [N s/m]", self.damping, minimum=0.0))
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
         return self.spring.force(delta) + self.damping * rate
@@ -259,8 +246,8 @@ class Contact:
     gap: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "damping", _finite("contact damping c [N s/m]", self.damping, minimum=0.0))
-        object.__setattr__(self, "gap", _finite("contact gap [m]", self.gap))
+        object.__setattr__(self, "damping", finite("contact damping c [N s/m]", self.damping, minimum=0.0))
+        object.__setattr__(self, "gap", finite("contact gap [m]", self.gap))
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
         if delta <= self.gap:
@@ -284,8 +271,8 @@ class Strap:
     slack: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "damping", _finite("strap damping c [N s/m]", self.damping, minimum=0.0))
-        object.__setattr__(self, "slack", _finite("strap slack [m]", self.slack))
+        object.__setattr__(self, "damping", finite("strap damping c [N s/m]", self.damping, minimum=0.0))
+        object.__setattr__(self, "slack", finite("strap slack [m]", self.slack))
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
         if -delta <= self.slack:
@@ -315,13 +302,13 @@ class CrushAbsorber:
     damping: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "stiffness", _finite("absorber stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
-        object.__setattr__(self, "crush_force", _finite("absorber crush_force [N]", self.crush_force, minimum=0.0, strict=True))
-        object.__setattr__(self, "stroke", _finite("absorber stroke [m]", self.stroke, minimum=0.0))
+        object.__setattr__(self, "stiffness", finite("absorber stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
+        object.__setattr__(self, "crush_force", finite("absorber crush_force [N]", self.crush_force, minimum=0.0, strict=True))
+        object.__setattr__(self, "stroke", finite("absorber stroke [m]", self.stroke, minimum=0.0))
         object.__setattr__(
-            self, "bottoming_stiffness", _finite("absorber bottoming_stiffness [N/m]", self.bottoming_stiffness, minimum=0.0)
+            self, "bottoming_stiffness", finite("absorber bottoming_stiffness [N/m]", self.bottoming_stiffness, minimum=0.0)
         )
-        object.__setattr__(self, "damping", _finite("absorber damping c [N s/m]", self.damping, minimum=0.0))
+        object.__setattr__(self, "damping", finite("absorber damping c [N s/m]", self.damping, minimum=0.0))
 
     def trial_set(self, delta: float, state: float) -> float:
         """Set [m] after the return map at deflection ``delta`` (may exceed ``stroke``)."""

@@ -1,4 +1,4 @@
-"""Base-motion excitations (DESIGN.md §2.5).
+"""Base-motion excitations (docs/physics.md §5).
 
 Every excitation gives the base displacement ``u0`` [m], velocity ``v0`` [m/s] and
 acceleration ``a0`` [m/s^2] (upward positive, gravity excluded) consistently: the
@@ -20,7 +20,7 @@ from typing import Literal, Union
 import numpy as np
 
 from sbhm.errors import InputError
-from sbhm.elements import _finite
+from sbhm._checks import finite
 from sbhm.model import GRAVITY
 
 
@@ -148,20 +148,20 @@ def upthrow(
 ) -> PiecewiseAcceleration:
     """The paper's accident: the machine is thrown up, stopped by the roof, rebounds, falls.
 
-    Base acceleration by phase (DESIGN.md §2.5): rest for ``start`` [s]; a ramp of the
+    Base acceleration by phase (docs/physics.md §5): rest for ``start`` [s]; a ramp of the
     velocity 0 → ``peak_velocity`` [m/s] over ``rise_time`` [s]; ballistic flight
     (``-g``) for ``flight_time`` [s]; a roof stop of ``stop_time`` [s] at constant
     deceleration taking the velocity from ``v_f = V - g*flight_time`` to
     ``-restitution * v_f``; free fall (``-g``) afterwards.
     """
-    V = _finite("peak_velocity [m/s]", peak_velocity, minimum=0.0, strict=True)
-    rise = _finite("rise_time [s]", rise_time, minimum=0.0, strict=True)
-    flight = _finite("flight_time [s]", flight_time, minimum=0.0)
-    stop = _finite("stop_time [s]", stop_time, minimum=0.0, strict=True)
-    e = _finite("restitution [-]", restitution, minimum=0.0)
+    V = finite("peak_velocity [m/s]", peak_velocity, minimum=0.0, strict=True)
+    rise = finite("rise_time [s]", rise_time, minimum=0.0, strict=True)
+    flight = finite("flight_time [s]", flight_time, minimum=0.0)
+    stop = finite("stop_time [s]", stop_time, minimum=0.0, strict=True)
+    e = finite("restitution [-]", restitution, minimum=0.0)
     if e > 1.0:
         raise InputError(f"restitution [-] must be between 0 and 1, got {e:g}")
-    t0 = _finite("start [s]", start, minimum=0.0)
+    t0 = finite("start [s]", start, minimum=0.0)
     v_f = V - GRAVITY * flight
     if v_f <= 0.0:
         raise InputError(
@@ -218,16 +218,16 @@ def displacement_record(times: np.ndarray | list[float], displacements: np.ndarr
 def half_sine(peak: float, duration: float, start: float = 0.0) -> HalfSine:
     """Half-sine shock pulse of peak acceleration ``peak`` [m/s^2] lasting ``duration`` [s]."""
     return HalfSine(
-        _finite("half-sine peak acceleration [m/s^2]", peak),
-        _finite("half-sine duration [s]", duration, minimum=0.0, strict=True),
-        _finite("half-sine start [s]", start, minimum=0.0),
+        finite("half-sine peak acceleration [m/s^2]", peak),
+        finite("half-sine duration [s]", duration, minimum=0.0, strict=True),
+        finite("half-sine start [s]", start, minimum=0.0),
     )
 
 
 def sine(amplitude: float, frequency: float) -> Sine:
     """Sinusoidal vibration: acceleration amplitude [m/s^2] at ``frequency`` [Hz]."""
-    a = _finite("sine amplitude [m/s^2]", amplitude, minimum=0.0)
-    f = _finite("sine frequency [Hz]", frequency, minimum=0.0, strict=True)
+    a = finite("sine amplitude [m/s^2]", amplitude, minimum=0.0)
+    f = finite("sine frequency [Hz]", frequency, minimum=0.0, strict=True)
     w = 2 * math.pi * f
     if not math.isfinite(a / w / w):  # in two steps: w**2 can underflow to 0
         raise InputError(

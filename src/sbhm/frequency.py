@@ -1,7 +1,7 @@
 """Small-amplitude vibration: linearisation, modes and frequency responses (issue 5).
 
 Everything here works on the model **linearised about its static equilibrium under
-gravity** (DESIGN.md §2.4): tabulated laws contribute their tangent stiffness at the
+gravity** (docs/physics.md §4): tabulated laws contribute their tangent stiffness at the
 static deflection, a contact or strap closed at equilibrium linearises, one open at
 equilibrium drops out (so do the roof and the lap belt, which are placed after settling
 and are open, or just touching, at the seated position). Gravity only sets the static
@@ -10,7 +10,7 @@ point; the linear motion about it is
     M x'' + C x' + K x = Kb u_b + Cb u_b'
 
 with ``x`` the free-node displacements from equilibrium [m] and ``u_b`` the motion of the
-driven base [m]. Sign conventions are DESIGN.md §2.1 (upward positive, element forces
+driven base [m]. Sign conventions are docs/physics.md §1 (upward positive, element forces
 compression positive).
 
 Where the base is (``at``)

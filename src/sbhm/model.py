@@ -1,4 +1,4 @@
-"""Model: lumped masses joined by elements, with named sections (DESIGN.md §2.1–2.3).
+"""Model: lumped masses joined by elements, with named sections (docs/physics.md §1–3).
 
 The node ``base`` (the cab floor / seat mounting, and the cab roof that moves with it)
 is implicit and driven kinematically; every other node is a free mass. Elements may join

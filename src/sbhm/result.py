@@ -1,4 +1,4 @@
-"""Result of a simulation: named time series, the peak table, tables and files (DESIGN.md §2.7)."""
+"""Result of a simulation: named time series, the peak table, tables and files (docs/physics.md §7)."""
 
 from __future__ import annotations
 

@@ -9,7 +9,7 @@ from typing import Any, Literal
 import numpy as np
 
 from sbhm.criteria.iso2631 import VibrationMetrics, vibration_metrics
-from sbhm.elements import _finite
+from sbhm._checks import finite
 from sbhm.errors import InputError
 from sbhm.excitation import Excitation, PiecewiseAcceleration
 from sbhm.model import BASE, Model
@@ -89,7 +89,7 @@ def ride(
     weighting : {"k", "d"}
         ISO 2631-1 weighting: ``k`` vertical (seated, z), ``d`` horizontal.
     """
-    rate = _finite("sample_rate [Hz]", sample_rate, minimum=0.0, strict=True)
+    rate = finite("sample_rate [Hz]", sample_rate, minimum=0.0, strict=True)
     if duration is None:
         if not isinstance(excitation, PiecewiseAcceleration) or excitation.t[-1] <= 0:
             raise InputError("duration [s] is needed unless the excitation is a record with samples after t = 0")

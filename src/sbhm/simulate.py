@@ -1,4 +1,4 @@
-"""``simulate(model, excitation, ...) -> Result`` (DESIGN.md §2.4–2.7)."""
+"""``simulate(model, excitation, ...) -> Result`` (docs/physics.md §4–7)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Literal
 
 import numpy as np
 
-from sbhm.elements import _finite
+from sbhm._checks import finite
 from sbhm.errors import DivergenceError, InputError
 from sbhm.excitation import Excitation, no_motion
 from sbhm.model import Model
@@ -77,10 +77,10 @@ def simulate(
     if solver not in METHODS:
         raise InputError(f"solver must be one of {', '.join(METHODS)}, got {solver!r}")
     exc = excitation if excitation is not None else no_motion()
-    duration = _finite("duration [s]", duration, minimum=0.0, strict=True)
+    duration = finite("duration [s]", duration, minimum=0.0, strict=True)
     t_settle = settle_seconds(settle)
     if output_dt is not None:
-        output_dt = _finite("output_dt [s]", output_dt, minimum=0.0, strict=True)
+        output_dt = finite("output_dt [s]", output_dt, minimum=0.0, strict=True)
         if output_dt > duration:
             raise InputError(f"output_dt [s] must not exceed duration = {duration:g} s, got {output_dt:g}")
 
@@ -94,7 +94,7 @@ def simulate(
 
     if solver == "adaptive":
         for name, value in (("rtol", rtol), ("atol", atol), ("max_step [s]", max_step), ("event_tol [s]", event_tol)):
-            _finite(name, value, minimum=0.0, strict=True)
+            finite(name, value, minimum=0.0, strict=True)
         n_rec = 0 if output_dt is None else int(math.floor(duration / output_dt + 1e-9)) + 1
         _check_size(n_rec, (duration + (t_settle or 0.0)) / max_step, packed, "max_step")
         t_start = -(t_settle or 0.0)
@@ -110,7 +110,7 @@ def simulate(
         times = np.arange(n_rec) * (output_dt or 0.0)
         info = SolverInfo("adaptive", None, int(n_steps), int(rhs_evals))
     else:
-        step = DEFAULT_DT[solver] if dt is None else _finite("dt [s]", dt, minimum=0.0, strict=True)
+        step = DEFAULT_DT[solver] if dt is None else finite("dt [s]", dt, minimum=0.0, strict=True)
         bound = stable_step(model, eq.u, solver)
         if step > bound:
             raise InputError(
@@ -183,7 +183,7 @@ def settle_seconds(settle: str | float) -> float | None:
         if settle != "static":
             raise InputError(f"settle must be 'static' or a number of seconds >= 0, got {settle!r}")
         return None
-    return _finite("settle [s]", settle, minimum=0.0)
+    return finite("settle [s]", settle, minimum=0.0)
 
 
 def _where(packed, where: int) -> str:  # type: ignore[no-untyped-def]

@@ -105,8 +105,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from sbhm.criteria.limits import _series
-from sbhm.elements import _finite
+from sbhm._checks import series
+from sbhm._checks import finite
 from sbhm.errors import InputError
 
 __all__ = [
@@ -208,7 +208,7 @@ def grade(overall: float) -> str:
     ``"fair"`` for ``0.58 < R <= 0.8`` and ``"poor"`` for ``R <= 0.58``. A value exactly
     on a bound gets the lower grade.
     """
-    r = _finite("overall rating R", overall)
+    r = finite("overall rating R", overall)
     if not 0.0 <= r <= 1.0:
         raise InputError(f"overall rating R must be in [0, 1], got {r:g}")
     for name, bound in GRADE_BANDS:
@@ -328,8 +328,8 @@ def rate(
 def _check_params(a0, b0, kz, kp, km, ks, max_shift, max_magnitude_error, max_slope_error,
                   weights, dtw_window, slope_window) -> dict[str, Any]:
     p: dict[str, Any] = {}
-    p["a0"] = _finite("inner corridor width a0", a0, minimum=0.0)
-    p["b0"] = _finite("outer corridor width b0", b0, minimum=0.0, strict=True)
+    p["a0"] = finite("inner corridor width a0", a0, minimum=0.0)
+    p["b0"] = finite("outer corridor width b0", b0, minimum=0.0, strict=True)
     if not p["a0"] < p["b0"]:
         raise InputError(
             f"inner corridor width a0 must be smaller than the outer width b0 = {p['b0']:g}, got {p['a0']:g}"
@@ -342,11 +342,11 @@ def _check_params(a0, b0, kz, kp, km, ks, max_shift, max_magnitude_error, max_sl
         ("max_magnitude_error", max_magnitude_error, "maximum magnitude error"),
         ("max_slope_error", max_slope_error, "maximum slope error"),
     ):
-        p[key] = _finite(label, value, minimum=0.0, strict=True)
-    p["max_shift"] = _finite("maximum time shift fraction", max_shift, minimum=0.0, strict=True)
+        p[key] = finite(label, value, minimum=0.0, strict=True)
+    p["max_shift"] = finite("maximum time shift fraction", max_shift, minimum=0.0, strict=True)
     if not p["max_shift"] < 1.0:
         raise InputError(f"maximum time shift fraction must be in (0, 1), got {p['max_shift']:g}")
-    p["dtw_window"] = _finite("DTW window fraction", dtw_window, minimum=0.0, strict=True)
+    p["dtw_window"] = finite("DTW window fraction", dtw_window, minimum=0.0, strict=True)
     if not p["dtw_window"] <= 1.0:
         raise InputError(f"DTW window fraction must be in (0, 1], got {p['dtw_window']:g}")
     if isinstance(slope_window, bool) or not isinstance(slope_window, (int, np.integer)):
@@ -369,8 +369,8 @@ def _check_params(a0, b0, kz, kp, km, ks, max_shift, max_magnitude_error, max_sl
 
 
 def _check_curves(reference: Any, computed: Any, time: Any, computed_time: Any) -> tuple[np.ndarray, np.ndarray, float]:
-    ref = _series("reference curve", reference, min_samples=MIN_SAMPLES)
-    t = _series("time [s]", time, min_samples=1)
+    ref = series("reference curve", reference, min_samples=MIN_SAMPLES)
+    t = series("time [s]", time, min_samples=1)
     if t.size != ref.size:
         raise InputError(f"time [s] has {t.size} values but the reference curve has {ref.size}")
     steps = np.diff(t)
@@ -386,7 +386,7 @@ def _check_curves(reference: Any, computed: Any, time: Any, computed_time: Any) 
         raise InputError("reference curve must not be identically zero (its peak sets the corridor widths)")
 
     if computed_time is None:
-        comp = _series("computed curve", computed, min_samples=1)
+        comp = series("computed curve", computed, min_samples=1)
         if comp.size != ref.size:
             raise InputError(
                 f"computed curve has {comp.size} samples but the reference has {ref.size}; "
@@ -394,8 +394,8 @@ def _check_curves(reference: Any, computed: Any, time: Any, computed_time: Any) 
             )
         return ref, comp, dt
 
-    ct = _series("computed_time [s]", computed_time, min_samples=2)
-    comp_raw = _series("computed curve", computed, min_samples=2)
+    ct = series("computed_time [s]", computed_time, min_samples=2)
+    comp_raw = series("computed curve", computed, min_samples=2)
     if comp_raw.size != ct.size:
         raise InputError(f"computed curve has {comp_raw.size} samples but computed_time has {ct.size}")
     if np.any(np.diff(ct) <= 0.0):

@@ -2,7 +2,7 @@
 
 A reference case is one run of the real thing (a MADYMO or LS-DYNA dummy, a sled or drop
 test) under one base motion: a time column and one or more channels. Inside sbhm every
-channel is in SI units with the model's sign conventions (DESIGN.md §2.1):
+channel is in SI units with the model's sign conventions (docs/physics.md §1):
 
 * forces in N, **compression positive**; accelerations in m/s², **upward positive, gravity
   excluded** (0 at rest, as :attr:`sbhm.Result.acceleration`); displacements and

@@ -1,4 +1,4 @@
-"""Injury criteria and signal processing (DESIGN.md §4).
+"""Injury criteria and signal processing (docs/criteria.md).
 
 * :mod:`sbhm.criteria.cfc` — SAE J211-1 CFC filters and channel-class defaults.
 * :mod:`sbhm.criteria.dri` — Dynamic Response Index (Stech & Payne 1969).

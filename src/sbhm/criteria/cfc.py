@@ -1,4 +1,4 @@
-"""SAE J211-1 channel frequency class (CFC) filters, phaseless (DESIGN.md §4).
+"""SAE J211-1 channel frequency class (CFC) filters, phaseless (docs/criteria.md).
 
 The filter is SAE J211-1 (and ISO 6487) Appendix C: a 2-pole Butterworth low-pass,
 designed by the bilinear transform with pre-warping::
@@ -49,8 +49,8 @@ from typing import Any, Literal
 import numpy as np
 from scipy import signal as _signal
 
-from sbhm.criteria.limits import _series, _time
-from sbhm.elements import _finite
+from sbhm._checks import series, time_column
+from sbhm._checks import finite
 from sbhm.errors import InputError
 
 #: The channel frequency classes of SAE J211-1.
@@ -113,7 +113,7 @@ def _check_cfc(cfc: Any) -> int:
 
 
 def _check_fs(fs: Any, cfc: int) -> float:
-    f = _finite("sample rate fs [Hz]", fs, minimum=0.0, strict=True)
+    f = finite("sample rate fs [Hz]", fs, minimum=0.0, strict=True)
     need = MIN_FS_PER_CFC * cfc
     if f < need * (1.0 - 1e-9):  # 1/1e-4 s is 9999.999... Hz, which is 10 kHz
         raise InputError(
@@ -191,7 +191,7 @@ def cfc_filter(signal: Any, fs: float, cfc: int, *, startup: Startup = "mirror")
     SAE J211-1, Instrumentation for Impact Test — Part 1: Electronic Instrumentation,
     Appendix C (the filter), Table 1 (CFC corridors).
     """
-    x = _series("signal", signal, min_samples=3)
+    x = series("signal", signal, min_samples=3)
     b, a = _ba(cfc, fs)
     if startup == "mirror":
         m = min(pad_length(cfc, fs), x.size - 1)
@@ -213,8 +213,8 @@ def sample_rate(time: Any, *, rtol: float = 1e-6) -> float:
     Raises :class:`InputError` when the steps differ by more than ``rtol`` (relative) from
     their mean: the CFC filter needs uniform sampling.
     """
-    t = _series("time [s]", time, min_samples=2)
-    t = _time(t, t.size, "sampling")
+    t = series("time [s]", time, min_samples=2)
+    t = time_column(t, t.size, "sampling")
     dt = np.diff(t)
     mean = (t[-1] - t[0]) / (t.size - 1)
     if np.max(np.abs(dt - mean)) > rtol * mean:
@@ -261,5 +261,5 @@ def filter_channel(
     """
     c = default_cfc(channel) if cfc is None else _check_cfc(cfc)
     if not enabled:
-        return _series("signal", signal, min_samples=3).copy()
+        return series("signal", signal, min_samples=3).copy()
     return cfc_filter(signal, fs, c, startup=startup)

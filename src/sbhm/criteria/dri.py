@@ -1,4 +1,4 @@
-"""Dynamic Response Index, DRI_z (Stech & Payne 1969; DESIGN.md §4).
+"""Dynamic Response Index, DRI_z (Stech & Payne 1969; docs/criteria.md).
 
 The spine is a single-degree-of-freedom spring-mass-damper driven by the seat::
 
@@ -58,8 +58,9 @@ import numpy as np
 from scipy import optimize as _optimize
 from scipy import signal as _signal
 
-from sbhm.criteria.limits import Criterion, _series, _time
-from sbhm.elements import _finite
+from sbhm._checks import series, time_column
+from sbhm.criteria.limits import Criterion
+from sbhm._checks import finite
 from sbhm.errors import InputError
 
 #: Natural frequency of the DRI model [rad/s] (Stech & Payne 1969).
@@ -183,10 +184,10 @@ def dri(
     -------
     DriResult
     """
-    a = _series("DRI: acceleration [m/s^2]", acceleration, min_samples=2)
-    t = _time(time, a.size, "DRI")
-    w = _finite("DRI: omega [rad/s]", omega, minimum=0.0, strict=True)
-    z = _finite("DRI: zeta [-]", zeta)
+    a = series("DRI: acceleration [m/s^2]", acceleration, min_samples=2)
+    t = time_column(time, a.size, "DRI")
+    w = finite("DRI: omega [rad/s]", omega, minimum=0.0, strict=True)
+    z = finite("DRI: zeta [-]", zeta)
     if not 0.0 < z < 1.0:
         raise InputError(f"DRI: zeta [-] must be between 0 and 1 (exclusive), got {z:g}")
     if initial == "rest":

@@ -1,4 +1,4 @@
-"""Head Injury Criterion, HIC15 and HIC36 (FMVSS 208; DESIGN.md §4).
+"""Head Injury Criterion, HIC15 and HIC36 (FMVSS 208; docs/criteria.md).
 
 ::
 
@@ -35,8 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from sbhm.criteria.limits import Criterion, _series, _time
-from sbhm.elements import _finite
+from sbhm._checks import series, time_column
+from sbhm.criteria.limits import Criterion
+from sbhm._checks import finite
 from sbhm.errors import InputError
 
 #: HIC15 limit (49 CFR 571.208 S6.2(b), 50th-percentile male).
@@ -133,9 +134,9 @@ def hic(acceleration_g: Any, time: Any, window: float = 0.036) -> HicResult:
     ----------
     49 CFR 571.208 (FMVSS 208) S6.2.
     """
-    a = np.abs(_series("HIC: head acceleration [g]", acceleration_g, min_samples=2))
-    t = _time(time, a.size, "HIC")
-    W = _finite("HIC window [s]", window, minimum=0.0, strict=True)
+    a = np.abs(series("HIC: head acceleration [g]", acceleration_g, min_samples=2))
+    t = time_column(time, a.size, "HIC")
+    W = finite("HIC window [s]", window, minimum=0.0, strict=True)
     n = a.size
     # Cumulative integral of the piecewise-linear signal [g s].
     V = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(t))])

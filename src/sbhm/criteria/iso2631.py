@@ -15,7 +15,7 @@ ISO 2631-5:2018 (repeated shocks, vertical axis only)
 Conventions
 -----------
 * Accelerations in m/s², time in s, frequency in Hz, stress in MPa.
-* The vertical signal is **positive upward** (DESIGN §2.1; ISO basicentric z, buttocks → head),
+* The vertical signal is **positive upward** (docs/physics.md §1; ISO basicentric z, buttocks → head),
   so a positive spine response is **compression** of the spine.
 * Time-domain filters are the bilinear transform of the analog filters, one second-order section
   per analog factor, all prewarped at one frequency ``f_p``: the frequency of the filter's
@@ -33,7 +33,7 @@ Conventions
   therefore produces no start-up transient, whatever its offset (gravity, sensor bias).
   ``initial="zero"`` starts from a zero state (the input is taken as 0 before the record).
 
-Facts and formulas: ``DESIGN.md`` §4.
+Facts and formulas: ``docs/criteria.md``.
 
 References
 ----------
@@ -56,8 +56,8 @@ from typing import Literal
 import numpy as np
 from scipy import signal as _sps
 
-from sbhm.criteria.limits import _series
-from sbhm.elements import _finite
+from sbhm._checks import series
+from sbhm._checks import finite
 from sbhm.errors import InputError
 
 __all__ = [
@@ -122,7 +122,7 @@ class WeightingParameters:
 _Q_BUTTER = 1.0 / math.sqrt(2.0)
 
 #: The weightings implemented: ``"k"`` (Wk, vertical z, seated/standing/recumbent health and
-#: comfort) and ``"d"`` (Wd, horizontal x and y). ISO 2631-1:1997 Annex A; DESIGN §4.
+#: comfort) and ``"d"`` (Wd, horizontal x and y). ISO 2631-1:1997 Annex A; docs/criteria.md.
 WEIGHTINGS: dict[str, WeightingParameters] = {
     "k": WeightingParameters("Wk", 0.4, _Q_BUTTER, 100.0, _Q_BUTTER, 12.5, 12.5, 0.63,
                              2.37, 0.91, 3.35, 0.91),
@@ -155,7 +155,7 @@ def _analog_weighting_sections(p: WeightingParameters) -> list[tuple[list[float]
     """Analog factors of the weighting as ``(b, a, gain)``, b and a in powers of s
     (highest first), each factor being ``gain * b(s)/a(s)``.
 
-    ISO 2631-1:1997 Annex A (DESIGN §4), with ω_i = 2π f_i:
+    ISO 2631-1:1997 Annex A (docs/criteria.md), with ω_i = 2π f_i:
     Hh = s²/(s² + ω1 s/Q1 + ω1²); Hl = ω2²/(s² + ω2 s/Q2 + ω2²);
     Ht = (1 + s/ω3)/(1 + s/(Q4 ω4) + (s/ω4)²);
     Hs = (ω5/ω6)²·(1 + s/(Q5 ω5) + (s/ω5)²)/(1 + s/(Q6 ω6) + (s/ω6)²).
@@ -212,7 +212,7 @@ def weighting_response(f_hz, weighting: str = "k") -> np.ndarray:
 
     References
     ----------
-    ISO 2631-1:1997 Annex A; ISO 8041-1:2017 (parameters); DESIGN §4.
+    ISO 2631-1:1997 Annex A; ISO 8041-1:2017 (parameters); docs/criteria.md.
     """
     p = _params(weighting)
     f = _frequencies(f_hz)
@@ -242,7 +242,7 @@ def _check_fs(fs, minimum: float, what: str) -> float:
 
 
 def _fs_number(fs) -> float:
-    return _finite("sampling rate fs [Hz]", fs, minimum=0.0, strict=True)
+    return finite("sampling rate fs [Hz]", fs, minimum=0.0, strict=True)
 
 
 def weighting_sos(fs: float, weighting: str = "k") -> np.ndarray:
@@ -328,9 +328,9 @@ def weight(signal, fs: float, weighting: str = "k", *, initial: Literal["steady"
 
     References
     ----------
-    ISO 2631-1:1997 Annex A; ISO 8041-1:2017; DESIGN §4.
+    ISO 2631-1:1997 Annex A; ISO 8041-1:2017; docs/criteria.md.
     """
-    x = _series("signal", signal)
+    x = series("signal", signal)
     sos = weighting_sos(fs, weighting)
     return _sosfilt(sos, x, _initial(initial))
 
@@ -352,7 +352,7 @@ def running_rms(a_w, fs: float, tau: float = 1.0) -> np.ndarray:
     InputError
         ``tau`` not positive, or the record is shorter than ``τ``.
     """
-    x = _series("a_w", a_w)
+    x = series("a_w", a_w)
     fs = _fs_number(fs)
     tau = _tau(tau, fs)
     m = int(round(tau * fs))
@@ -366,7 +366,7 @@ def running_rms(a_w, fs: float, tau: float = 1.0) -> np.ndarray:
 
 
 def _tau(tau, fs: float) -> float:
-    t = _finite("integration time tau [s]", tau, minimum=0.0, strict=True)
+    t = finite("integration time tau [s]", tau, minimum=0.0, strict=True)
     if round(t * fs) < 1:
         raise InputError(f"integration time tau = {t:g} s is shorter than one sample at fs = {fs:g} Hz")
     return t
@@ -459,7 +459,7 @@ def vibration_metrics(
     ----------
     ISO 2631-1:1997 §6.1, §6.2.1, §6.3.1, §6.3.2.
     """
-    x = _series("signal", signal)
+    x = series("signal", signal)
     if weighting is None:
         fs = _fs_number(fs)
         aw = x
@@ -496,10 +496,10 @@ def vibration_metrics(
 # ISO 2631-5:2018 seat-to-spine model and dose
 # ---------------------------------------------------------------------------------------------
 
-#: Zero of the z-axis seat-to-spine transfer function, (ω [rad/s], ζ). ISO 2631-5:2018; DESIGN §4.
+#: Zero of the z-axis seat-to-spine transfer function, (ω [rad/s], ζ). ISO 2631-5:2018; docs/criteria.md.
 SPINE_ZERO: tuple[float, float] = (34.0, 0.35)
 #: Pole pairs of the z-axis seat-to-spine transfer function, (ω [rad/s], ζ). ISO 2631-5:2018;
-#: DESIGN §4.
+#: docs/criteria.md.
 SPINE_POLES: tuple[tuple[float, float], ...] = (
     (31.0, 0.21),
     (230.0, 0.88),
@@ -550,7 +550,7 @@ def spine_response_function(f_hz) -> np.ndarray:
     (31, 0.21), (230, 0.88), (260, 0.80), (320, 0.40), (380, 0.75), (420, 0.65) rad/s, and
     ``K = Π ω_i² / 34²`` so that ``H(0) = 1``.
 
-    The gain is **the project's decision**: DESIGN §4 gives only the zero and poles. Unit DC gain
+    The gain is **the project's decision**: docs/criteria.md gives only the zero and poles. Unit DC gain
     means that for slow motion the spine moves with the seat (rigid-body limit), the only value
     for which a spine *acceleration* response reduces to the seat acceleration quasi-statically;
     check it against the standard's text before relying on absolute dose values.
@@ -594,7 +594,7 @@ def spine_response(signal, fs: float, *, initial: Literal["steady", "zero"] = "s
     500 Hz, −0.3 % at 1000 Hz; 50-ms shocks within 0.7 % from 160 Hz. Use fs >= 1000 Hz for
     shocks shorter than about 50 ms.
     """
-    x = _series("signal", signal)
+    x = series("signal", signal)
     return _sosfilt(spine_sos(fs), x, _initial(initial))
 
 
@@ -605,7 +605,7 @@ def positive_peaks(response) -> np.ndarray:
     sample equal to 0 ends a run. Runs cut by the start or the end of the record count (the
     record's ends act as crossings). Negative excursions contribute nothing. O(n).
     """
-    y = _series("response", response)
+    y = series("response", response)
     pos = y > 0.0
     if not pos.any():
         return np.zeros(0)
@@ -620,7 +620,7 @@ def positive_peaks(response) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SexConstants:
-    """Sex-specific ISO 2631-5:2018 constants (DESIGN §4).
+    """Sex-specific ISO 2631-5:2018 constants (docs/criteria.md).
 
     ``mz`` [MPa per m/s²] converts the daily dose to the compressive stress dose; ``s_age``
     [MPa per year] is the loss of ultimate strength with age (``Su = 6.75 − s_age·age`` MPa);
@@ -633,7 +633,7 @@ class SexConstants:
     beta: float
 
 
-#: ISO 2631-5:2018 constants per sex; DESIGN §4.
+#: ISO 2631-5:2018 constants per sex; docs/criteria.md.
 SEX_CONSTANTS: dict[str, SexConstants] = {
     "male": SexConstants(mz=0.029, s_age=0.052, alpha=1.613, beta=2.799),
     "female": SexConstants(mz=0.025, s_age=0.039, alpha=0.959, beta=3.709),
@@ -641,7 +641,7 @@ SEX_CONSTANTS: dict[str, SexConstants] = {
 
 #: Ultimate strength of the lumbar spine at age 0 [MPa] (``Su = 6.75 − s_age·age``); ISO 2631-5.
 SU0_MPA = 6.75
-#: Constant of the acceleration dose ``Dz = 1.07 (Σ A_i⁶)^{1/6}``; ISO 2631-5:2018, DESIGN §4.
+#: Constant of the acceleration dose ``Dz = 1.07 (Σ A_i⁶)^{1/6}``; ISO 2631-5:2018, docs/criteria.md.
 DZ_FACTOR = 1.07
 
 
@@ -653,7 +653,7 @@ def _sex(sex: str) -> SexConstants:
 
 def acceleration_dose(peaks) -> float:
     """``Dz = 1.07 (Σ A_i⁶)^{1/6}`` [m/s²] over the positive spine-response peaks ``A_i``
-    (ISO 2631-5:2018; DESIGN §4). Zero for no peaks. Peaks must be finite and >= 0."""
+    (ISO 2631-5:2018; docs/criteria.md). Zero for no peaks. Peaks must be finite and >= 0."""
     a = np.asarray(peaks, dtype=float).ravel()
     if not np.all(np.isfinite(a)) or np.any(a < 0):
         raise InputError("peaks must be finite and >= 0 [m/s²]")
@@ -668,7 +668,7 @@ def acceleration_dose(peaks) -> float:
 
 def daily_dose(dz: float, daily_exposure_s: float, measurement_s: float) -> float:
     """``Dzd = Dz (td/tm)^{1/6}`` [m/s²]: the dose of a measured period ``tm`` [s] scaled to a
-    daily exposure ``td`` [s] (ISO 2631-5:2018; DESIGN §4)."""
+    daily exposure ``td`` [s] (ISO 2631-5:2018; docs/criteria.md)."""
     dz = _positive("Dz [m/s²]", dz, allow_zero=True)
     td = _positive("daily_exposure_s", daily_exposure_s)
     tm = _positive("measurement_s", measurement_s)
@@ -676,7 +676,7 @@ def daily_dose(dz: float, daily_exposure_s: float, measurement_s: float) -> floa
 
 
 def _positive(name: str, value, *, allow_zero: bool = False) -> float:
-    return _finite(name, value, minimum=0.0, strict=not allow_zero)
+    return finite(name, value, minimum=0.0, strict=not allow_zero)
 
 
 def risk_factor(
@@ -692,7 +692,7 @@ def risk_factor(
 
     ``Su_i = 6.75 − s_age (b + i)`` MPa is the ultimate strength in exposure year ``i`` at age
     ``b + i`` (``b = start_age``), ``N = days_per_year``, ``n = years``, ``Sstat`` the static
-    stress (ISO 2631-5:2018; DESIGN §4). Defaults: see :func:`iso2631_5`.
+    stress (ISO 2631-5:2018; docs/criteria.md). Defaults: see :func:`iso2631_5`.
 
     Raises
     ------
@@ -721,7 +721,7 @@ def risk_factor(
 
 def injury_probability(r: float, *, sex: str = "male") -> float:
     """``P = 1 − exp(−(R/α)^β)`` with (α, β) = (1.613, 2.799) male, (0.959, 3.709) female
-    (ISO 2631-5:2018; DESIGN §4)."""
+    (ISO 2631-5:2018; docs/criteria.md)."""
     c = _sex(sex)
     r = _positive("R", r, allow_zero=True)
     return float(-np.expm1(-((r / c.alpha) ** c.beta)))
@@ -818,7 +818,7 @@ def iso2631_5(
     initial : {"steady", "zero"}
         Filter start-up (module notes).
 
-    Constants that are the standard's (ISO 2631-5:2018, DESIGN §4): the spine model's zero and
+    Constants that are the standard's (ISO 2631-5:2018, docs/criteria.md): the spine model's zero and
     poles, 1.07, mz, Sage, 6.75 MPa, α, β. The model's gain (unit DC gain) is the project's
     decision (:func:`spine_response_function`).
 
@@ -828,7 +828,7 @@ def iso2631_5(
         Bad sampling rate (< 160 Hz), NaN/inf samples, record shorter than ≈ 0.203 s, bad sex,
         non-positive durations, or an age range where ``Su <= Sstat``.
     """
-    x = _series("signal", signal)
+    x = series("signal", signal)
     c = _sex(sex)
     fs = _check_fs(fs, MIN_FS_SPINE, "the ISO 2631-5 spine model (its 420 rad/s pole needs fs > 134 Hz)")
     duration = x.size / fs

@@ -1,4 +1,4 @@
-"""Force limits for the spine and neck, and the pieces every criterion shares (DESIGN.md §4).
+"""Force limits for the spine and neck, and the pieces every criterion shares (docs/criteria.md).
 
 * :class:`Criterion` — one assessed quantity with its limit and source; DRI and HIC
   results turn into one with their ``.criterion()`` methods, and the assessment report
@@ -10,7 +10,7 @@
   A one-dimensional model gives the **axial** force only: there is no shear force and
   no bending moment, so N_ij and the shear limits cannot be assessed.
 
-Forces are **compression positive** [N] (DESIGN.md §2.1): tension is negative.
+Forces are **compression positive** [N] (docs/physics.md §1): tension is negative.
 
 Margin convention (all criteria): ``margin = (limit - value) / limit``, a fraction of
 the limit. ``margin = 0.25`` means the value is 25 % below the limit; a negative margin
@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from sbhm._checks import series, time_column
 from sbhm.errors import InputError
 
 # --------------------------------------------------------------------------- limits
@@ -114,40 +115,11 @@ class Criterion:
 # Shared by cfc, dri and hic: one sentence naming the field, as InputError requires.
 
 
-def _series(name: str, values: Any, *, min_samples: int = 2) -> np.ndarray:
-    """Return ``values`` as a finite 1-D float array of at least ``min_samples`` samples.
-
-    The one input check of the criteria's sampled signals (``name`` starts each message)."""
-    try:
-        arr = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a sequence of numbers") from None
-    if arr.ndim != 1:
-        raise InputError(f"{name} must be one-dimensional, got an array of shape {arr.shape}")
-    if arr.size < min_samples:
-        raise InputError(
-            f"{name} needs at least {min_samples} sample{'s' if min_samples > 1 else ''}, got {arr.size}"
-        )
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"{name} must be finite (no NaN or inf): sample {i} is {arr[i]}")
-    return arr
-
-
-def _time(time: Any, n: int, what: str) -> np.ndarray:
-    """Validate a time column [s]: finite, strictly increasing, ``n`` samples long."""
-    t = _series(f"{what}: time [s]", time, min_samples=1)
-    if t.size != n:
-        raise InputError(f"{what}: the time column has {t.size} values but the signal has {n}")
-    if np.any(np.diff(t) <= 0.0):
-        raise InputError(f"{what}: time [s] must be strictly increasing")
-    return t
 
 
 def _force(force_N: Any, time: Any, what: str) -> tuple[np.ndarray, np.ndarray]:
-    f = _series(f"{what}: force [N]", force_N, min_samples=1)
-    return f, _time(time, f.size, what)
+    f = series(f"{what}: force [N]", force_N, min_samples=1)
+    return f, time_column(time, f.size, what)
 
 
 # --------------------------------------------------------------------------- force criteria

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sbhm.elements import Contact, Element, LinearSpring, Strap, _finite
+from sbhm.elements import Contact, Element, LinearSpring, Strap
+from sbhm._checks import finite
 from sbhm.errors import InputError
 from sbhm.model import BASE, Model, Section
 from sbhm.solvers.static import static_equilibrium
@@ -23,9 +24,9 @@ class Roof:
     damping: float = 500.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "headroom", _finite("headroom [m]", self.headroom, minimum=0.0))
-        object.__setattr__(self, "stiffness", _finite("roof stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
-        object.__setattr__(self, "damping", _finite("roof damping [N s/m]", self.damping, minimum=0.0))
+        object.__setattr__(self, "headroom", finite("headroom [m]", self.headroom, minimum=0.0))
+        object.__setattr__(self, "stiffness", finite("roof stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
+        object.__setattr__(self, "damping", finite("roof damping [N s/m]", self.damping, minimum=0.0))
 
 
 @dataclass(frozen=True)
@@ -39,9 +40,9 @@ class Belt:
     slack: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "stiffness", _finite("belt stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
-        object.__setattr__(self, "damping", _finite("belt damping [N s/m]", self.damping, minimum=0.0))
-        object.__setattr__(self, "slack", _finite("belt slack [m]", self.slack, minimum=0.0))
+        object.__setattr__(self, "stiffness", finite("belt stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
+        object.__setattr__(self, "damping", finite("belt damping [N s/m]", self.damping, minimum=0.0))
+        object.__setattr__(self, "slack", finite("belt slack [m]", self.slack, minimum=0.0))
 
 
 def with_roof(model: Model, roof: Roof) -> Model:

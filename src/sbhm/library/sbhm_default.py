@@ -4,7 +4,7 @@ default nonlinear characteristics.
 Structure, masses and damping are the paper's (Boileau–Rakheja masses and damping on a
 seat DOF; stiffnesses k1..k5 as lookup tables ``k(delta)`` multiplied by the
 deflection). The paper's own tables are only in its figures, which are not available,
-so **the tables here are the project's own**, built by the rules below (DESIGN.md §3):
+so **the tables here are the project's own**, built by the rules below (docs/models.md):
 
 1. *Linear range.* For each element, ``delta_s`` is its static deflection under the
    weight above it with the linear stiffness ``k_lin`` (Boileau–Rakheja ``k`` for the

@@ -1,4 +1,4 @@
-"""The operator's seat DOF under a literature model (DESIGN.md §3, "Seat DOF").
+"""The operator's seat DOF under a literature model (docs/models.md, "Seat DOF").
 
 The paper adds "the operator's seat, along with the stiffness and damping of its base"
 but gives no values: the defaults here are **the project's assumptions**.
@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sbhm.elements import Element, LinearSpring, SpringDamper, _finite
+from sbhm.elements import Element, LinearSpring, SpringDamper
+from sbhm._checks import finite
 from sbhm.errors import InputError
 from sbhm.model import BASE, Model, Node, Section
 
@@ -25,9 +26,9 @@ class Seat:
     damping: float = 2_000.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "mass", _finite("seat mass [kg]", self.mass, minimum=0.0, strict=True))
-        object.__setattr__(self, "stiffness", _finite("seat stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
-        object.__setattr__(self, "damping", _finite("seat damping [N s/m]", self.damping, minimum=0.0))
+        object.__setattr__(self, "mass", finite("seat mass [kg]", self.mass, minimum=0.0, strict=True))
+        object.__setattr__(self, "stiffness", finite("seat stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
+        object.__setattr__(self, "damping", finite("seat damping [N s/m]", self.damping, minimum=0.0))
 
 
 def with_seat(model: Model, seat: Seat) -> Model:

@@ -15,7 +15,7 @@ function uses ``error_model="numpy"``: Python's zero-division checks (a raise pa
 on every division) made the element loop 3-4x slower; no division here can meet a
 zero (tables strictly increasing, stiffnesses > 0, inverse masses precomputed), and a
 non-finite state is caught by the divergence check.
-Physics and signs: DESIGN.md §2. Element laws mirror :mod:`sbhm.elements`.
+Physics and signs: docs/physics.md. Element laws mirror :mod:`sbhm.elements`.
 """
 
 from __future__ import annotations
@@ -141,7 +141,7 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
     ``u, v`` hold all nodes, base (index 0) included and already set; ``acc[0]`` is
     left for the caller (the base acceleration). The element laws are written out in
     this loop on purpose: a call per element costs numba several times the law itself.
-    Laws (DESIGN.md §2.2, mirrored by :mod:`sbhm.elements`):
+    Laws (docs/physics.md §2, mirrored by :mod:`sbhm.elements`):
     spring-damper ``spring(d) + c r``; contact ``max(0, spring(d - gap) + c r)`` while
     ``d > gap``; strap ``min(0, -spring(-d - slack) + c r)`` while ``-d > slack``;
     crush absorber by a return map on its permanent set.

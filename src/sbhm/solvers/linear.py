@@ -1,6 +1,6 @@
 """Tangent stiffness and damping matrices from packed arrays, for one run or many.
 
-The one implementation of linearisation (DESIGN.md §2.2 laws, differentiated exactly):
+The one implementation of linearisation (docs/physics.md §2 laws, differentiated exactly):
 :func:`sbhm.solvers.static.tangent_matrices` uses it for one model, and
 :func:`sbhm.simulate_batch` for many parameter variants at once (rows = runs).
 """

@@ -10,7 +10,7 @@ from the plain-Python laws (:meth:`sbhm.elements.Element.force`,
   (``tests/test_reference.py``);
 * the "straightforward pure-Python loop" baseline of ``benchmarks/run.py``.
 
-Equations (DESIGN.md §2.1, §2.6). Node displacements ``u`` are positive upward, the base
+Equations (docs/physics.md §1, §6). Node displacements ``u`` are positive upward, the base
 (node 0) is driven kinematically. An element's deflection is
 ``delta = u[lower] - u[upper]`` (compression positive) and its force ``F`` (compression
 positive) pushes its upper node up and its lower node down, so for a free node ``i``::

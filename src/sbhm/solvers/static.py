@@ -1,4 +1,4 @@
-"""Static equilibrium under gravity with the base at rest (DESIGN.md §2.4), and the
+"""Static equilibrium under gravity with the base at rest (docs/physics.md §4), and the
 linearisation about it (tangent stiffness and damping matrices)."""
 
 from __future__ import annotations
