@@ -15,11 +15,10 @@ import numpy as np
 import pytest
 
 import sbhm
+from linear_exact import full_matrices
 from sbhm import frequency as fr
 from sbhm.elements import Contact, Element, LinearSpring, SpringDamper, Strap, TabulatedForce, TabulatedStiffness
-from sbhm.model import BASE, GRAVITY, Model, Node
-
-from linear_exact import full_matrices
+from sbhm.model import BASE, Model, Node
 
 BR = "boileau-rakheja-1998"
 WS = "wan-schimmels-1995"

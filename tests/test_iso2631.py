@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from scipy import signal as sps
 
-from sbhm.errors import InputError
 from sbhm.criteria.iso2631 import (
     MIN_FS_SPINE,
     MIN_FS_WEIGHTING,
@@ -32,6 +31,7 @@ from sbhm.criteria.iso2631 import (
     weighting_response,
     weighting_sos,
 )
+from sbhm.errors import InputError
 
 # --------------------------------------------------------------------------- ISO 2631-1 Table 3
 

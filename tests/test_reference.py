@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 import sbhm
+from sbhm.excitation import Sine
 from sbhm.solvers import kernel as K
 from sbhm.solvers.packing import pack_excitation, pack_model
 from sbhm.solvers.reference import PEAK_ROWS, run_euler_reference
-from sbhm.excitation import Sine
 from sbhm.solvers.static import static_equilibrium
 
 DT = 1e-5  # [s], the paper's step

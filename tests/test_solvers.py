@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import sbhm
-from sbhm.elements import LinearSpring, SpringDamper
 from linear_exact import exact_response
+from sbhm.elements import LinearSpring, SpringDamper
 
 LINEAR = ("boileau-rakheja-1998", "wan-schimmels-1995")
 

@@ -13,8 +13,8 @@ from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
 from sbhm.simulate import DEFAULT_DT, _where, settle_seconds
 from sbhm.solvers import kernel as K
-from sbhm.solvers.packing import PackedExcitation, pack_excitation, pack_model
 from sbhm.solvers.linear import packed_tangents, state_matrices
+from sbhm.solvers.packing import PackedExcitation, pack_excitation, pack_model
 from sbhm.solvers.stability import stable_step, stable_steps
 from sbhm.solvers.static import static_equilibrium
 from sbhm.variants import ModelVariants

@@ -23,8 +23,6 @@ from sbhm._checks import finite
 from sbhm.errors import InputError
 
 
-
-
 def _table(name: str, x: Any, y: Any, y_name: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """Validate a lookup table: finite, at least 2 points, strictly increasing abscissa."""
     try:

@@ -19,8 +19,8 @@ from typing import Literal, Union
 
 import numpy as np
 
-from sbhm.errors import InputError
 from sbhm._checks import finite
+from sbhm.errors import InputError
 from sbhm.model import GRAVITY
 
 

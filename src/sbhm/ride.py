@@ -6,10 +6,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
-import numpy as np
-
-from sbhm.criteria.iso2631 import VibrationMetrics, vibration_metrics
 from sbhm._checks import finite
+from sbhm.criteria.iso2631 import VibrationMetrics, vibration_metrics
 from sbhm.errors import InputError
 from sbhm.excitation import Excitation, PiecewiseAcceleration
 from sbhm.model import BASE, Model

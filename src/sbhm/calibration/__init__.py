@@ -7,11 +7,11 @@ ISO/TS 18571 objective rating of :mod:`sbhm.calibration.iso18571`). See ``docs/c
 """
 
 from sbhm.calibration.fit import (
+    LITERATURE_DAMPING,
+    LITERATURE_STIFFNESS,
     Calibration,
     ChannelScore,
     FitProgress,
-    LITERATURE_DAMPING,
-    LITERATURE_STIFFNESS,
     Parameter,
     Parametrisation,
     channel_series,

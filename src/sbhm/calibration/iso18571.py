@@ -105,8 +105,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from sbhm._checks import series
-from sbhm._checks import finite
+from sbhm._checks import finite, series
 from sbhm.errors import InputError
 
 __all__ = [

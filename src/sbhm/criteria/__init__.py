@@ -27,6 +27,7 @@ from sbhm.criteria.dri import (
     dri,
 )
 from sbhm.criteria.hic import HIC15_LIMIT, HIC36_LIMIT, HicResult, hic, hic15, hic36
+from sbhm.criteria.iso2631 import SpineDose, VibrationMetrics, iso2631_5, vibration_metrics, weight, weighting_response
 from sbhm.criteria.limits import (
     LUMBAR_COMPRESSION_LIMIT_N,
     NECK_COMPRESSION_LIMIT_N,
@@ -35,8 +36,6 @@ from sbhm.criteria.limits import (
     lumbar_compression,
     neck_axial,
 )
-
-from sbhm.criteria.iso2631 import SpineDose, VibrationMetrics, iso2631_5, vibration_metrics, weight, weighting_response
 
 __all__ = [
     "CFC_CLASSES",

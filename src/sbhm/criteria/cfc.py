@@ -49,8 +49,7 @@ from typing import Any, Literal
 import numpy as np
 from scipy import signal as _signal
 
-from sbhm._checks import series, time_column
-from sbhm._checks import finite
+from sbhm._checks import finite, series, time_column
 from sbhm.errors import InputError
 
 #: The channel frequency classes of SAE J211-1.

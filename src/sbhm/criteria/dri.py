@@ -58,9 +58,8 @@ import numpy as np
 from scipy import optimize as _optimize
 from scipy import signal as _signal
 
-from sbhm._checks import series, time_column
+from sbhm._checks import finite, series, time_column
 from sbhm.criteria.limits import Criterion
-from sbhm._checks import finite
 from sbhm.errors import InputError
 
 #: Natural frequency of the DRI model [rad/s] (Stech & Payne 1969).

@@ -35,9 +35,8 @@ from typing import Any
 
 import numpy as np
 
-from sbhm._checks import series, time_column
+from sbhm._checks import finite, series, time_column
 from sbhm.criteria.limits import Criterion
-from sbhm._checks import finite
 from sbhm.errors import InputError
 
 #: HIC15 limit (49 CFR 571.208 S6.2(b), 50th-percentile male).

@@ -56,8 +56,7 @@ from typing import Literal
 import numpy as np
 from scipy import signal as _sps
 
-from sbhm._checks import series
-from sbhm._checks import finite
+from sbhm._checks import finite, series
 from sbhm.errors import InputError
 
 __all__ = [

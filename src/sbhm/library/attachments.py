@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sbhm.elements import Contact, Element, LinearSpring, Strap
 from sbhm._checks import finite
+from sbhm.elements import Contact, Element, LinearSpring, Strap
 from sbhm.errors import InputError
 from sbhm.model import BASE, Model, Section
 from sbhm.solvers.static import static_equilibrium

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sbhm.elements import Element, LinearSpring, SpringDamper
 from sbhm._checks import finite
+from sbhm.elements import Element, LinearSpring, SpringDamper
 from sbhm.errors import InputError
 from sbhm.model import BASE, Model, Node, Section
 

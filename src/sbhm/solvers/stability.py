@@ -7,7 +7,6 @@ import numpy as np
 from sbhm.model import Model
 from sbhm.solvers.static import state_matrix
 
-
 TOL = 1e-12  # accepted growth |R| - 1 per step (round-off level)
 
 
