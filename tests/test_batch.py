@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import sbhm
+from sbhm.batch import PEAK_FIELDS
 
 
 def _seat_variants(stiffnesses: list[float]) -> list[sbhm.Model]:
@@ -33,7 +34,7 @@ def test_batch_broadcasts_mixed_excitations_and_one_model() -> None:
     table = sbhm.simulate_batch(model, excitations, duration=0.05, settle=0.02, workers=1)
     for i, e in enumerate(excitations):
         single = sbhm.simulate(model, e, duration=0.05, settle=0.02, output_dt=None)
-        got = table.loc[i, [c for c in table.columns if c.startswith("lumbar.")]].to_numpy()
+        got = table.loc[i, [f"lumbar.{f}" for f in PEAK_FIELDS]].to_numpy()
         np.testing.assert_array_equal(got, single.peak_array[:, len(model.elements) + 2])
 
 
@@ -44,8 +45,8 @@ def test_batch_refuses_mixed_structures_and_bad_lengths() -> None:
         sbhm.simulate_batch([br, ws], sbhm.upthrow(), duration=0.01)
     with pytest.raises(sbhm.InputError, match="expected 1 or 3"):
         sbhm.simulate_batch(_seat_variants([1e6, 2e6, 3e6]), [sbhm.upthrow()] * 2, duration=0.01)
-    with pytest.raises(sbhm.InputError, match="euler or rk4"):
-        sbhm.simulate_batch(br, sbhm.upthrow(), solver="adaptive")  # type: ignore[arg-type]
+    with pytest.raises(sbhm.InputError, match="solver must be one of euler, rk4, adaptive"):
+        sbhm.simulate_batch(br, sbhm.upthrow(), solver="implicit")  # type: ignore[arg-type]
 
 
 def test_variants_equal_single_runs_of_the_same_parameters() -> None:
@@ -114,3 +115,61 @@ def test_variants_stability_and_equilibrium_checked_per_run() -> None:
     stiff = sbhm.model_variants(model, {"seat_base.k": [1e6, 1e12]})
     with pytest.raises(sbhm.InputError, match="run 1 of the variants"):
         sbhm.simulate_batch(stiff, sbhm.upthrow(), duration=0.01)
+
+
+@pytest.mark.parametrize("kind", ["models", "variants"])
+def test_adaptive_batch_equals_single_adaptive_runs(kind: str) -> None:
+    # Each run of the adaptive batch takes its own steps, as sbhm.simulate does alone: the
+    # same peaks and deflection ranges bit for bit for Model lists; variants start from the
+    # compiled static Newton solve (round-off, see above), so 1e-9 relative there.
+    model = sbhm.load_model("sbhm", headroom=0.05)
+    excitations = [sbhm.upthrow(5.0), sbhm.upthrow(10.0), sbhm.half_sine(150.0, 0.02)]
+    dampings = [1000.0, 2000.0, 4000.0]
+    variants = sbhm.model_variants(model, {"seat_base.damping": dampings})
+    models = [variants.model_at(i) for i in range(3)]
+    table = sbhm.simulate_batch(models if kind == "models" else variants, excitations, duration=0.2, solver="adaptive")
+    assert list(table["status"]) == ["ok"] * 3
+    for i, (m, e) in enumerate(zip(models, excitations)):
+        single = sbhm.simulate(m, e, duration=0.2, solver="adaptive", output_dt=None)
+        for name, peak in single.peaks().items():
+            for field in PEAK_FIELDS:
+                got, want = table.loc[i, f"{name}.{field}"], getattr(peak, field)
+                if kind == "models":
+                    assert got == want, (name, field)
+                else:
+                    assert got == pytest.approx(want, rel=1e-9, abs=1e-9), (name, field)
+        for name, rng in single.deflection_ranges().items():
+            assert table.loc[i, f"{name}.max_compression_m"] == pytest.approx(rng.max_compression_m, rel=1e-9, abs=1e-15)
+            assert table.loc[i, f"{name}.max_extension_m"] == pytest.approx(rng.max_extension_m, rel=1e-9, abs=1e-15)
+
+
+def test_batch_element_columns_only_where_no_section_has_the_name() -> None:
+    model = sbhm.load_model("wan-schimmels-1995", seat=True)  # elements spine, lower_torso are no section
+    table = sbhm.simulate_batch(model, sbhm.upthrow(5.0), duration=0.05)
+    single = sbhm.simulate(model, sbhm.upthrow(5.0), duration=0.05, output_dt=None)
+    assert table.loc[0, "spine.max_compression_N"] == single.peaks("elements")["spine"].max_compression_N
+    assert "lumbar.max_compression_N" in table.columns  # the section
+    assert table.loc[0, "lumbar.max_compression_N"] == single.peaks()["lumbar"].max_compression_N
+    for e in model.elements:
+        assert f"{e.name}.max_compression_m" in table.columns
+
+
+def test_diverging_run_is_recorded_not_raised_when_asked() -> None:
+    # a negative-stiffness table grows without bound (as in test_solvers); beside it, the
+    # same structure with a positive table runs normally
+    def one_mass(force: tuple[float, float]) -> sbhm.Model:
+        table = sbhm.TabulatedForce((-1.0, 1.0), force)
+        return sbhm.Model("one", (sbhm.Node("mass", 1.0),),
+                          (sbhm.Element("spring", sbhm.BASE, "mass", sbhm.SpringDamper(table, 0.0)),),
+                          (sbhm.Section("spring", ("spring",)),))
+
+    models = [one_mass((-1e5, 1e5)), one_mass((1e9, -1e9))]
+    for solver in ("euler", "adaptive"):
+        with pytest.raises(sbhm.DivergenceError):
+            sbhm.simulate_batch(models, sbhm.upthrow(5.0), duration=0.5, solver=solver)
+        table = sbhm.simulate_batch(models, sbhm.upthrow(5.0), duration=0.5, solver=solver, on_divergence="record")
+        assert table.loc[0, "status"] == "ok"
+        assert table.loc[1, "status"].startswith("the run diverged at t = ")
+        assert "run 1, " in table.loc[1, "status"]
+        assert np.isnan(table.loc[1, "spring.max_compression_N"])
+        assert not np.isnan(table.loc[0, "spring.max_compression_N"])

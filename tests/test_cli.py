@@ -18,6 +18,7 @@ from sbhm.cli import app
 
 SHORT = ["--duration", "0.05"]  # 5 000 Euler steps: keeps the file fast
 PEAK_KEYS = {"initial_N", "max_compression_N", "t_max_compression_s", "max_tension_N", "t_max_tension_s"}
+DEFLECTION_KEYS = {"max_compression_m", "max_extension_m"}
 
 
 @pytest.fixture(scope="module")
@@ -123,9 +124,9 @@ def test_json_has_exactly_the_documented_keys(runner: CliRunner) -> None:
     assert isinstance(data["solver"]["steps"], int) and isinstance(data["solver"]["rhs_evaluations"], int)
     assert set(data["sections"]) == {"buttock", "lumbar", "thoracic", "cervical"}
     assert set(data["elements"]) == {"buttock", "lower_torso", "upper_torso", "spine", "cervical"}
-    for table in (data["sections"], data["elements"]):
+    for table, keys in ((data["sections"], PEAK_KEYS), (data["elements"], PEAK_KEYS | DEFLECTION_KEYS)):
         for peak in table.values():
-            assert set(peak) == PEAK_KEYS
+            assert set(peak) == keys
             assert all(isinstance(v, float) and math.isfinite(v) for v in peak.values())
             assert peak["max_compression_N"] >= 0 and peak["max_tension_N"] >= 0
 

@@ -11,7 +11,7 @@ from sbhm._checks import finite
 from sbhm.errors import DivergenceError, InputError
 from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
-from sbhm.simulate import DEFAULT_DT, _where, settle_seconds
+from sbhm.simulate import DEFAULT_DT, METHODS, _where, settle_seconds
 from sbhm.solvers import kernel as K
 from sbhm.solvers.linear import packed_tangents, state_matrices
 from sbhm.solvers.packing import PackedExcitation, pack_excitation, pack_model
@@ -30,12 +30,17 @@ def simulate_batch(
     excitations: Excitation | Sequence[Excitation],
     *,
     duration: float = 0.5,
-    solver: Literal["euler", "rk4"] = "euler",
+    solver: Literal["euler", "rk4", "adaptive"] = "euler",
     dt: float | None = None,
     settle: Literal["static"] | float = "static",
     workers: int | None = None,
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
+    max_step: float = 1e-3,
+    event_tol: float = 1e-7,
+    on_divergence: Literal["raise", "record"] = "raise",
 ) -> "pd.DataFrame":
-    """Peaks of many runs, computed in parallel by the compiled fixed-step kernel.
+    """Peaks of many runs, computed in parallel by the compiled kernel.
 
     Parameters
     ----------
@@ -45,16 +50,26 @@ def simulate_batch(
         :func:`sbhm.model_variants` (no Python model per run: the fast way to many runs).
     excitations : Excitation or sequence of Excitation
         Broadcast against the runs (a single one is used for every run).
-    duration, solver, dt, settle
-        As :func:`sbhm.simulate` (fixed-step solvers only).
+    duration, solver, dt, settle, rtol, atol, max_step, event_tol
+        As :func:`sbhm.simulate`. With ``"adaptive"`` each run takes its own steps (in
+        its own thread) and no step bound applies.
     workers : int, optional
         Threads to use (default: all cores numba sees).
+    on_divergence : {"raise", "record"}
+        ``"raise"`` (default) raises :class:`~sbhm.errors.DivergenceError` for the first
+        run that diverges; ``"record"`` gives that run NaN peaks and the one-sentence
+        error in its ``status`` column, and the other runs go on.
 
     Returns
     -------
     pandas.DataFrame
-        One row per run (index ``run``), columns ``<section>.<field>`` for every section
-        and field of :class:`sbhm.Peak` (N and s). For models given as ``Model`` objects
+        One row per run (index ``run``): columns ``<section>.<field>`` for every section
+        and field of :class:`sbhm.Peak` (N and s); the same for every element whose name
+        is not also a section's (an element and a section of one name are the same cut in
+        the built-in models); ``<element>.max_compression_m`` and
+        ``<element>.max_extension_m`` (its deflection range [m], see
+        :class:`sbhm.result.DeflectionRange`) for every element; and ``status``
+        (``"ok"`` or the error of a diverged run). For models given as ``Model`` objects
         the numbers are identical to ``sbhm.simulate(models[i], excitations[i], ...)`` run
         alone; for ``ModelVariants`` the static equilibrium comes from a compiled Newton
         solve instead of scipy's, which agrees to round-off (1e-12 relative, tested).
@@ -70,15 +85,22 @@ def simulate_batch(
     for what, count in (("models", n_models), ("excitations", len(exc_list))):
         if count not in (1, runs):
             raise InputError(f"{what}: got {count}, expected 1 or {runs} to broadcast against the other argument")
-    if solver not in DEFAULT_DT:
-        raise InputError(f"solver must be euler or rk4 for simulate_batch, got {solver!r}")
-    step = DEFAULT_DT[solver] if dt is None else finite("dt [s]", dt, minimum=0.0, strict=True)
+    if solver not in METHODS:
+        raise InputError(f"solver must be one of {', '.join(METHODS)}, got {solver!r}")
+    if on_divergence not in ("raise", "record"):
+        raise InputError(f"on_divergence must be 'raise' or 'record', got {on_divergence!r}")
     duration = finite("duration [s]", duration, minimum=0.0, strict=True)
     t_settle = settle_seconds(settle)
-    n_window = int(round(duration / step))
-    n_settle = 0 if t_settle is None else int(round(t_settle / step))
-    if n_window < 1:
-        raise InputError(f"duration [s] must be at least one step dt = {step:g} s, got {duration:g}")
+    if solver == "adaptive":
+        for name, value in (("rtol", rtol), ("atol", atol), ("max_step [s]", max_step), ("event_tol [s]", event_tol)):
+            finite(name, value, minimum=0.0, strict=True)
+        step = 0.0  # no fixed step, no step bound
+    else:
+        step = DEFAULT_DT[solver] if dt is None else finite("dt [s]", dt, minimum=0.0, strict=True)
+        n_window = int(round(duration / step))
+        n_settle = 0 if t_settle is None else int(round(t_settle / step))
+        if n_window < 1:
+            raise InputError(f"duration [s] must be at least one step dt = {step:g} s, got {duration:g}")
     threads = numba.get_num_threads()
     if workers is not None and not (isinstance(workers, int) and 1 <= workers <= numba.config.NUMBA_NUM_THREADS):
         raise InputError(f"workers must be an integer from 1 to {numba.config.NUMBA_NUM_THREADS}, got {workers!r}")
@@ -93,24 +115,59 @@ def simulate_batch(
         structure, minv, ep, tx, ty, u_eq, p_eq = (_broadcast(a, runs) if isinstance(a, np.ndarray) else a for a in arrays)
         if t_settle is not None:  # start unstressed at rest
             u_eq, p_eq = np.zeros_like(u_eq), np.zeros_like(p_eq)
-        exc = _stack_excitations([pack_excitation(e) for e in exc_list], runs)
-        status, fail_step, where, _, peaks = K.run_fixed_batch(
-            0 if solver == "euler" else 1, step, n_settle, n_window,
-            minv, structure.ei, ep, tx, ty, structure.S, *exc, u_eq, np.zeros_like(u_eq), p_eq,
-        )
+        packed_exc = [pack_excitation(e) for e in exc_list]
+        exc = _stack_excitations(packed_exc, runs)
+        v_eq = np.zeros_like(u_eq)
+        if solver == "adaptive":
+            t_start = -(t_settle or 0.0)
+            breaks = _stack_breaks(packed_exc, runs, t_start, duration)
+            status, fail_time, where, _, _, peaks, drange = K.run_adaptive_batch(
+                t_start, duration, rtol, atol, max_step, min(1e-5, max_step), event_tol, breaks,
+                minv, structure.ei, ep, tx, ty, structure.S, *exc, u_eq, v_eq, p_eq,
+            )
+        else:
+            status, fail_step, where, _, peaks, drange = K.run_fixed_batch(
+                0 if solver == "euler" else 1, step, n_settle, n_window,
+                minv, structure.ei, ep, tx, ty, structure.S, *exc, u_eq, v_eq, p_eq,
+            )
+            fail_time = fail_step * step
     finally:
         numba.set_num_threads(threads)
-    bad = np.flatnonzero(status != K.STATUS_OK)
-    if bad.size:
-        r = int(bad[0])
-        raise DivergenceError(float(fail_step[r] * step), f"run {r}, {_where(structure, int(where[r]))}")
+    messages = np.full(runs, "ok", dtype=object)
+    for r in np.flatnonzero(status != K.STATUS_OK):
+        error = DivergenceError(float(fail_time[r]), f"run {r}, {_where(structure, int(where[r]))}")
+        if on_divergence == "raise":
+            raise error
+        messages[r] = str(error)
+        peaks[r] = np.nan
+        drange[r] = np.nan
 
     ne = len(structure.element_names)
-    columns = {}
+    columns: dict[str, np.ndarray] = {}
     for s, name in enumerate(structure.section_names):
         for row, field in enumerate(PEAK_FIELDS):
             columns[f"{name}.{field}"] = peaks[:, row, ne + s]
+    for e, name in enumerate(structure.element_names):
+        if name not in structure.section_names:
+            for row, field in enumerate(PEAK_FIELDS):
+                columns[f"{name}.{field}"] = peaks[:, row, e]
+    for e, name in enumerate(structure.element_names):
+        columns[f"{name}.max_compression_m"] = drange[:, 0, e]
+        columns[f"{name}.max_extension_m"] = drange[:, 1, e]
+    columns["status"] = messages
     return pd.DataFrame(columns, index=pd.RangeIndex(runs, name="run"))
+
+
+def _stack_breaks(items: list[PackedExcitation], runs: int, t_start: float, t_end: float) -> np.ndarray:
+    """Each run's landing times in ``(t_start, t_end]`` (excitation breakpoints, 0 and the
+    end, as :func:`sbhm.simulate` chooses them), padded with ``+inf`` to one length."""
+    rows = []
+    for e in items:
+        b = np.unique(np.concatenate([e.breakpoints, [0.0, t_end]]))
+        rows.append(b[(b > t_start) & (b <= t_end)])
+    width = max(r.size for r in rows)
+    stacked = np.stack([np.concatenate([r, np.full(width - r.size, np.inf)]) for r in rows])
+    return np.ascontiguousarray(np.broadcast_to(stacked, (runs, width))) if len(rows) == 1 else stacked
 
 
 def _broadcast(arr: np.ndarray, runs: int) -> np.ndarray:
@@ -134,7 +191,7 @@ def _model_arrays(model_list: list[Model], solver: str, step: float) -> tuple:  
     u_eq, p_eq = [], []
     for m in model_list:
         eq = static_equilibrium(m)
-        bound = stable_step(m, eq.u, solver)
+        bound = stable_step(m, eq.u, solver) if solver != "adaptive" else np.inf
         if step > bound:
             raise InputError(
                 f"dt = {step:g} s is above the stability bound of {solver} for model {m.name!r}: "
@@ -165,8 +222,11 @@ def _variant_arrays(variants: ModelVariants, solver: str, step: float) -> tuple:
     if not ok.all():
         r = int(np.flatnonzero(~ok)[0])
         raise InputError(f"run {r} of the variants has no static equilibrium under gravity; check its parameters")
-    Kt, Ct = packed_tangents(base.ei, variants.ep, base.tx, variants.ty, u_eq, closed=True)
-    bounds = stable_steps(state_matrices(variants.minv, Kt, Ct), solver)
+    if solver != "adaptive":
+        Kt, Ct = packed_tangents(base.ei, variants.ep, base.tx, variants.ty, u_eq, closed=True)
+        bounds = stable_steps(state_matrices(variants.minv, Kt, Ct), solver)
+    else:
+        bounds = np.full(runs, np.inf)
     too_big = np.flatnonzero(step > bounds)
     if too_big.size:
         r = int(too_big[0])

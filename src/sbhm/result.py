@@ -33,6 +33,17 @@ class Peak:
 
 
 @dataclass(frozen=True)
+class DeflectionRange:
+    """Deflection range of one element over the window [m], taken at every solver step
+    (the adaptive solver also between steps, from the interpolated state): the largest
+    compression ``max(0, delta)`` and the largest extension ``max(0, -delta)``. An
+    absorber's used stroke is its ``max_compression_m``."""
+
+    max_compression_m: float
+    max_extension_m: float
+
+
+@dataclass(frozen=True)
 class SolverInfo:
     """How the run was integrated: ``dt`` [s] is ``None`` for the adaptive solver."""
 
@@ -65,6 +76,7 @@ class Result:
     element_force: np.ndarray
     section_force: np.ndarray
     peak_array: np.ndarray  # (5, elements + sections), rows as in Peak
+    deflection_array: np.ndarray | None = None  # (2, elements), rows as in DeflectionRange
 
     # ------------------------------------------------------------------ peaks
     def peaks(self, kind: Literal["sections", "elements"] = "sections") -> dict[str, Peak]:
@@ -80,6 +92,13 @@ class Result:
         return {
             n: Peak(*(float(p[r, offset + i]) for r in range(5))) for i, n in enumerate(names)
         }
+
+    def deflection_ranges(self) -> dict[str, DeflectionRange]:
+        """Deflection range by element name: ``res.deflection_ranges()["seat_base"]``."""
+        d = self.deflection_array
+        if d is None:
+            raise InputError("this result carries no deflection ranges")
+        return {n: DeflectionRange(float(d[0, i]), float(d[1, i])) for i, n in enumerate(self.element_names)}
 
     def peak_table(self) -> "pd.DataFrame":
         """Peaks of sections then elements as a DataFrame (index ``(kind, name)``)."""
@@ -97,20 +116,42 @@ class Result:
             "model": self.model_name,
             "solver": asdict(self.solver),
             "sections": {n: asdict(p) for n, p in self.peaks("sections").items()},
-            "elements": {n: asdict(p) for n, p in self.peaks("elements").items()},
+            "elements": self._element_peaks_dict(),
         }
 
+    def _element_peaks_dict(self) -> dict[str, dict[str, float]]:
+        peaks = {n: asdict(p) for n, p in self.peaks("elements").items()}
+        if self.deflection_array is not None:
+            for n, r in self.deflection_ranges().items():
+                peaks[n].update(asdict(r))
+        return peaks
+
     # ------------------------------------------------------------------ series
+    @property
+    def has_series(self) -> bool:
+        """False for a peaks-only run (``output_dt=None``): no samples were stored."""
+        return self.time.size > 0
+
+    def _require_series(self, what: str) -> None:
+        if not self.has_series:
+            raise InputError(
+                f"{what} needs stored time series, but this result holds peaks only "
+                "(it was run with output_dt=None); run again with an output_dt [s]"
+            )
+
     def section(self, name: str) -> np.ndarray:
         """Force history [N] of a section."""
+        self._require_series("section()")
         return self.section_force[:, self._index(self.section_names, name, "section")]
 
     def element(self, name: str) -> np.ndarray:
         """Force history [N] of an element."""
+        self._require_series("element()")
         return self.element_force[:, self._index(self.element_names, name, "element")]
 
     def node(self, name: str, quantity: Literal["u", "v", "a"] = "u") -> np.ndarray:
         """Displacement [m], velocity [m/s] or acceleration [m/s^2] history of a node."""
+        self._require_series("node()")
         arrays = {"u": self.displacement, "v": self.velocity, "a": self.acceleration}
         if quantity not in arrays:
             raise InputError(f"quantity must be 'u', 'v' or 'a', got {quantity!r}")
@@ -131,6 +172,7 @@ class Result:
         """
         import pandas as pd
 
+        self._require_series("to_pandas()")
         cols: dict[str, np.ndarray] = {}
         for i, n in enumerate(self.section_names):
             cols[n] = self.section_force[:, i]
@@ -147,6 +189,7 @@ class Result:
     def save(self, path: str | Path) -> Path:
         """Write the time series as ``.csv`` or ``.parquet`` (by suffix); returns the path."""
         p = Path(path)
+        self._require_series("save()")
         frame = self.to_pandas()
         if p.suffix == ".parquet":
             frame.to_parquet(p)
@@ -166,4 +209,5 @@ class Result:
         the paper's Figs. 3, 4, 11, 12). Returns the matplotlib Figure."""
         from sbhm.plotting import plot_sections
 
+        self._require_series("plot()")
         return plot_sections(self, sections)

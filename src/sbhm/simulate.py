@@ -107,6 +107,7 @@ def simulate(
             pexc.code, pexc.params, pexc.t, pexc.a, pexc.s, pexc.v, pexc.u, u0, v0, p0,
         )
         status, fail_t, where, rhs_evals, n_steps, peaks, rec = out[:7]
+        drange = out[10]
         times = np.arange(n_rec) * (output_dt or 0.0)
         info = SolverInfo("adaptive", None, int(n_steps), int(rhs_evals))
     else:
@@ -134,6 +135,7 @@ def simulate(
             pexc.code, pexc.params, pexc.t, pexc.a, pexc.s, pexc.v, pexc.u, u0, v0, p0,
         )
         status, fail_step, where, rhs_evals, peaks, rec = out[:6]
+        drange = out[9]
         fail_t = fail_step * step
         times = np.arange(n_rec) * stride * step
         info = SolverInfo(solver, step, n_settle + n_window, int(rhs_evals))
@@ -158,6 +160,7 @@ def simulate(
         element_force=rec[:, 3 * nn + ne : 3 * nn + 2 * ne],
         section_force=rec[:, 3 * nn + 2 * ne : 3 * nn + 2 * ne + ns],
         peak_array=np.asarray(peaks),
+        deflection_array=np.asarray(drange),
     )
 
 

@@ -326,6 +326,57 @@ def _track(t, force, S, sections, chan, peaks, first):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _track_deflection(delta, drange):
+    """Deflection range of every element: ``drange[0]`` the largest compression
+    ``max(0, delta)`` [m], ``drange[1]`` the largest extension ``max(0, -delta)`` [m]
+    (an absorber's used stroke is its largest compression)."""
+    for e in range(delta.shape[0]):
+        d = delta[e]
+        if d > drange[0, e]:
+            drange[0, e] = d
+        if -d > drange[1, e]:
+            drange[1, e] = -d
+
+
+@njit(cache=True, error_model="numpy")
+def _track_deflection_between(d0, r0, d1, r1, hh, drange):
+    """Deflection extremes inside a step of length ``hh`` [s] from the cubic Hermite
+    interpolant of each element's deflection (ends ``d0``, ``d1`` [m], rates ``r0``,
+    ``r1`` [m/s]): the roots in (0, 1) of its derivative, a quadratic in theta."""
+    for e in range(d0.shape[0]):
+        p0 = d0[e]
+        p1 = d1[e]
+        m0 = hh * r0[e]
+        m1 = hh * r1[e]
+        qa = 6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1
+        qb = -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1
+        qc = m0
+        roots = 0
+        th1 = -1.0
+        th2 = -1.0
+        if qa == 0.0:
+            if qb != 0.0:
+                th1 = -qc / qb
+                roots = 1
+        else:
+            disc = qb * qb - 4.0 * qa * qc
+            if disc >= 0.0:
+                sq = math.sqrt(disc)
+                th1 = (-qb - sq) / (2.0 * qa)
+                th2 = (-qb + sq) / (2.0 * qa)
+                roots = 2
+        for i in range(roots):
+            th = th1 if i == 0 else th2
+            if 0.0 < th < 1.0:
+                d = ((2 * th**3 - 3 * th**2 + 1) * p0 + (th**3 - 2 * th**2 + th) * m0
+                     + (-2 * th**3 + 3 * th**2) * p1 + (th**3 - th**2) * m1)
+                if d > drange[0, e]:
+                    drange[0, e] = d
+                if -d > drange[1, e]:
+                    drange[1, e] = -d
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _fill_aliases(chan, force, alias):
     """Channel values of the aliased sections: ``0.0 + force`` is bit for bit ``S @ F``
     for a row with a single 1 (a sum of a force and signed zeros)."""
@@ -418,6 +469,7 @@ def run_euler(
     force = np.zeros(ne)
     chan = np.zeros(ne + ns)
     peaks = np.zeros((5, ne + ns))
+    drange = np.zeros((2, ne))
     rec = np.zeros((n_rec, 3 * nn + 2 * ne + ns))
     ttol = 1e-6 * dt
     seg = -1
@@ -448,6 +500,7 @@ def run_euler(
         if k >= n_settle:
             w = k - n_settle
             _track(t, force, S, own, chan, peaks, w == 0)
+            _track_deflection(delta, drange)
             if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
                 _fill_aliases(chan, force, alias)
                 _record(rec, w // stride, u, v, acc, delta, chan)
@@ -476,7 +529,7 @@ def run_euler(
         fail_step = k - n_settle
         fail_where = _first_bad(u, v, acc, force)
     _alias_peaks(peaks, alias, ne)
-    return (status, fail_step, fail_where, k + 1, peaks, rec, u, v, pset)
+    return (status, fail_step, fail_where, k + 1, peaks, rec, u, v, pset, drange)
 
 
 @njit(cache=True, error_model="numpy")
@@ -499,6 +552,7 @@ def run_rk4(
     force = np.zeros(ne)
     chan = np.zeros(ne + ns)
     peaks = np.zeros((5, ne + ns))
+    drange = np.zeros((2, ne))
     rec = np.zeros((n_rec, 3 * nn + 2 * ne + ns))
     us = np.zeros(nn)
     vs = np.zeros(nn)
@@ -530,12 +584,14 @@ def run_rk4(
         acc[0] = acc0
         rhs_evals += 1
         if not _all_finite(u, v, acc):
-            return (STATUS_DIVERGED, k - n_settle, _first_bad(u, v, acc, force), rhs_evals, peaks, rec, u, v, pset)
+            return (STATUS_DIVERGED, k - n_settle, _first_bad(u, v, acc, force), rhs_evals, peaks, rec, u, v, pset,
+                    drange)
         if has_absorber:
             _update_sets(t, u, ei, ep, pset)
         if k >= n_settle:
             w = k - n_settle
             _track(t, force, S, own, chan, peaks, w == 0)
+            _track_deflection(delta, drange)
             if n_rec > 0 and w % stride == 0 and w // stride < n_rec:
                 _fill_aliases(chan, force, alias)
                 _record(rec, w // stride, u, v, acc, delta, chan)
@@ -568,7 +624,7 @@ def run_rk4(
             u[i] += dt / 6.0 * (ku[0, i] + 2.0 * ku[1, i] + 2.0 * ku[2, i] + ku[3, i])
             v[i] += dt / 6.0 * (kv[0, i] + 2.0 * kv[1, i] + 2.0 * kv[2, i] + kv[3, i])
     _alias_peaks(peaks, alias, ne)
-    return (STATUS_OK, 0, 0, rhs_evals, peaks, rec, u, v, pset)
+    return (STATUS_OK, 0, 0, rhs_evals, peaks, rec, u, v, pset, drange)
 
 
 # --------------------------------------------------------------------------- adaptive solver
@@ -662,6 +718,11 @@ def run_adaptive(
     v = v_init.copy()
     pset = p_init.copy()
     peaks = np.zeros((5, ne + ns))
+    drange = np.zeros((2, ne))
+    d_old = np.zeros(ne)
+    r_old = np.zeros(ne)
+    d_new = np.zeros(ne)
+    r_new = np.zeros(ne)
     all_sections = np.arange(ns)
     rec = np.zeros((n_rec, 3 * nn + 2 * ne + ns))
     chan = np.zeros(ne + ns)
@@ -714,6 +775,10 @@ def run_adaptive(
     next_rec = 0
     if t >= 0.0:
         _track(t, force, S, all_sections, chan, peaks, True)
+        _track_deflection(delta, drange)
+        for e in range(ne):
+            d_old[e] = delta[e]
+            r_old[e] = rate[e]
         for c in range(ne + ns):
             chan_old[c] = chan[c]
         if n_rec > 0:
@@ -786,7 +851,8 @@ def run_adaptive(
                     retries += 1
                     if retries < 60:
                         continue
-                return (STATUS_DIVERGED, t, _first_bad(us, vs, acc, force), rhs_evals, n_steps, peaks, rec, u, v, pset)
+                return (STATUS_DIVERGED, t, _first_bad(us, vs, acc, force), rhs_evals, n_steps, peaks, rec, u, v, pset,
+                        drange)
             if err > 1.0:
                 h *= max(0.2, 0.9 * err ** (-0.2))
                 lands = False
@@ -861,6 +927,17 @@ def run_adaptive(
         # (otherwise the forces at the step end are those of the last stage)
         if t >= 0.0:
             _track(t, force, S, all_sections, chan, peaks, t_old < 0.0 and t == 0.0)
+            # deflection range: the step end, and between the ends the extremes of the
+            # Hermite interpolant of each element's deflection (state values, not stages)
+            for e in range(ne):
+                d_new[e] = u[ei[e, 0]] - u[ei[e, 1]]
+                r_new[e] = v[ei[e, 0]] - v[ei[e, 1]]
+            if t_old >= 0.0:
+                _track_deflection_between(d_old, r_old, d_new, r_new, t - t_old, drange)
+            _track_deflection(d_new, drange)
+            for e in range(ne):
+                d_old[e] = d_new[e]
+                r_old[e] = r_new[e]
             if t_old >= 0.0:
                 # peaks between step ends: real forces at the Hermite-interpolated state
                 # at the midpoint, and at the vertex of the parabola through the three
@@ -893,7 +970,7 @@ def run_adaptive(
                 chan_old[c] = chan[c]
         _switch_values(u, ei, ep, pset, t, sw_old)
         h *= min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2)))
-    return (STATUS_OK, t, 0, rhs_evals, n_steps, peaks, rec, u, v, pset)
+    return (STATUS_OK, t, 0, rhs_evals, n_steps, peaks, rec, u, v, pset, drange)
 
 
 @njit(cache=True, error_model="numpy")
@@ -947,7 +1024,8 @@ def run_fixed_batch(
     runs stacked along the first axis of every per-run array, in parallel. ``ei`` and
     ``S`` are shared (same structure).
 
-    Returns ``(status[R], fail_step[R], fail_where[R], rhs_evals[R], peaks[R, 5, C])``.
+    Returns ``(status[R], fail_step[R], fail_where[R], rhs_evals[R], peaks[R, 5, C],
+    drange[R, 2, E])``.
     """
     runs = minv.shape[0]
     nc = ei.shape[0] + S.shape[0]
@@ -956,6 +1034,7 @@ def run_fixed_batch(
     fail_where = np.zeros(runs, dtype=np.int64)
     evals = np.zeros(runs, dtype=np.int64)
     peaks = np.zeros((runs, 5, nc))
+    drange = np.zeros((runs, 2, ei.shape[0]))
     for r in prange(runs):
         if method == 0:
             out = run_euler(
@@ -974,7 +1053,46 @@ def run_fixed_batch(
         fail_where[r] = out[2]
         evals[r] = out[3]
         peaks[r] = out[4]
-    return status, fail_step, fail_where, evals, peaks
+        drange[r] = out[9]
+    return status, fail_step, fail_where, evals, peaks, drange
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def run_adaptive_batch(
+    t_start, t_end, rtol, atol, h_max, h_first, event_tol, breaks, minv, ei, ep, tx, ty, S,
+    exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, u_init, v_init, p_init,
+):
+    """:func:`run_adaptive`, peaks only, over runs stacked along the first axis of every
+    per-run array (``breaks`` too: each run's sorted landing times, padded with ``+inf``),
+    in parallel; each run takes its own steps. ``ei`` and ``S`` are shared.
+
+    Returns ``(status[R], fail_time[R], fail_where[R], rhs_evals[R], steps[R],
+    peaks[R, 5, C], drange[R, 2, E])``.
+    """
+    runs = minv.shape[0]
+    nc = ei.shape[0] + S.shape[0]
+    status = np.zeros(runs, dtype=np.int64)
+    fail_time = np.zeros(runs)
+    fail_where = np.zeros(runs, dtype=np.int64)
+    evals = np.zeros(runs, dtype=np.int64)
+    steps = np.zeros(runs, dtype=np.int64)
+    peaks = np.zeros((runs, 5, nc))
+    drange = np.zeros((runs, 2, ei.shape[0]))
+    for r in prange(runs):
+        out = run_adaptive(
+            t_start, t_end, rtol, atol, h_max, h_first, event_tol, 1.0, 0, breaks[r],
+            minv[r], ei, ep[r], tx[r], ty[r], S,
+            exc_code[r], exc_p[r], ex_t[r], ex_a[r], ex_s[r], ex_v[r], ex_u[r],
+            u_init[r], v_init[r], p_init[r],
+        )
+        status[r] = out[0]
+        fail_time[r] = out[1]
+        fail_where[r] = out[2]
+        evals[r] = out[3]
+        steps[r] = out[4]
+        peaks[r] = out[5]
+        drange[r] = out[10]
+    return status, fail_time, fail_where, evals, steps, peaks, drange
 
 
 @njit(cache=True, error_model="numpy")
