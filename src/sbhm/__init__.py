@@ -27,7 +27,7 @@ from sbhm.excitation import (
     velocity_table,
 )
 from sbhm.library import MODEL_NAMES, Belt, Roof, Seat, load_model
-from sbhm.model import BASE, GRAVITY, Model, Node, Section
+from sbhm.model import BASE, GRAVITY, Model, Node, Roles, Section
 from sbhm.result import Peak, Result, SolverInfo
 from sbhm.simulate import simulate
 from sbhm.solvers.static import static_equilibrium
@@ -87,6 +87,7 @@ __all__ = [
     "Peak",
     "Result",
     "RideReport",
+    "Roles",
     "Roof",
     "Seat",
     "Section",

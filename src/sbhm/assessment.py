@@ -126,8 +126,11 @@ def _force_criteria(time: np.ndarray, lumbar: np.ndarray | None, neck: np.ndarra
 def assess(result: Result, *, filter: bool = True) -> Assessment:
     """Every criterion that applies to a simulation result (its stored time series).
 
-    The seat acceleration is that of node ``seat`` (or of the base when the model has no
-    seat DOF); sections ``lumbar`` and ``cervical`` and node ``head`` are used when present.
+    The model's roles (:class:`sbhm.Roles`) say which channels to read: the seat
+    surface's acceleration (``roles.seat``; the base when the model names none, as the
+    published models without a seat DOF) for the DRI, the head's (``roles.head``) for
+    HIC, the sections ``roles.lumbar`` and ``roles.neck`` for the force criteria. A role
+    the model does not name leaves its criteria out with a note saying so.
     """
     if not isinstance(result, Result):
         raise InputError(f"assess needs a sbhm Result, got {type(result).__name__}")
@@ -136,11 +139,20 @@ def assess(result: Result, *, filter: bool = True) -> Assessment:
     criteria: dict[str, Criterion] = {}
     channels: dict[str, Channel] = {}
     notes: list[str] = []
-    seat = result.node("seat", "a") if "seat" in result.node_names else result.node(BASE, "a")
-    head = result.node("head", "a") if "head" in result.node_names else None
+    roles = result.roles
+    seat = result.node(roles.seat or BASE, "a")
+    if roles.seat is None:
+        notes.append("dri: computed from the base acceleration; the model names no seat-surface node (roles.seat)")
+    head = result.node(roles.head, "a") if roles.head is not None else None
+    if head is None:
+        notes.append("hic15, hic36: not computed; the model names no head node (roles.head)")
     d, h15, h36 = _acceleration_criteria(result.time, seat, head, filter, criteria, channels, notes)
-    lumbar = result.section("lumbar") if "lumbar" in result.section_names else None
-    neck = result.section("cervical") if "cervical" in result.section_names else None
+    lumbar = result.section(roles.lumbar) if roles.lumbar is not None else None
+    if lumbar is None:
+        notes.append("lumbar_compression: not computed; the model names no lumbar section (roles.lumbar)")
+    neck = result.section(roles.neck) if roles.neck is not None else None
+    if neck is None:
+        notes.append("neck_tension, neck_compression: not computed; the model names no neck section (roles.neck)")
     _force_criteria(result.time, lumbar, neck, filter, criteria, channels)
     return Assessment(criteria, channels, d, h15, h36, tuple(notes))
 

@@ -60,7 +60,6 @@ from sbhm.model import BASE, Model
 from sbhm.solvers.static import static_equilibrium, tangent_matrices
 
 #: name of the seat DOF (``sbhm.library.seat.with_seat`` and the SBHM use it)
-SEAT = "seat"
 
 At = Literal["seat", "floor"]
 Quantity = Literal["stht", "apms", "dpmi"]
@@ -100,6 +99,9 @@ class LinearModel:
     u : ndarray, shape (n,)
         Static equilibrium displacement [m] of the free nodes from the unstressed state
         (base at 0).
+    head : str or None
+        The source model's head node (``roles.head``): the default output of
+        :func:`transmissibility`.
     """
 
     model: str
@@ -112,6 +114,7 @@ class LinearModel:
     Kb: np.ndarray = field(repr=False)
     Cb: np.ndarray = field(repr=False)
     u: np.ndarray = field(repr=False)
+    head: str | None = None
 
     @property
     def dof(self) -> int:
@@ -178,8 +181,14 @@ class LinearModel:
         return np.sum((self.Kb[None, :] + (1j * w)[:, None] * self.Cb[None, :]) * (1.0 - X), axis=1)
 
 
+def _seat_node(model: Model) -> str | None:
+    """The seat DOF (``roles.seat`` when it is a free node), else None."""
+    seat = model.roles.seat
+    return seat if seat is not None and seat != BASE else None
+
+
 def _resolve_at(model: Model, at: str | None) -> str:
-    has_seat = SEAT in model.node_names
+    has_seat = _seat_node(model) is not None
     if at is None:
         return "floor" if has_seat else "seat"
     if at not in ("seat", "floor"):
@@ -227,7 +236,8 @@ def linearise(model: Model, *, at: At | None = None) -> LinearModel:
     eq = static_equilibrium(model)
     K_all, C_all = tangent_matrices(model, eq.u, include_attachments=True, closed=False)
     names = model.node_names[1:]
-    driven = (BASE, SEAT) if where == "seat" and SEAT in names else (BASE,)
+    seat = _seat_node(model)
+    driven = (BASE, seat) if where == "seat" and seat is not None else (BASE,)
     keep = [i for i, n in enumerate(names) if n not in driven]
     K = K_all[np.ix_(keep, keep)].copy()
     C = C_all[np.ix_(keep, keep)].copy()
@@ -240,7 +250,7 @@ def linearise(model: Model, *, at: At | None = None) -> LinearModel:
     u = eq.u[1:][keep].copy()
     for arr in (M, K, C, Kb, Cb, u):
         arr.setflags(write=False)
-    return LinearModel(model.name, where, driven, tuple(names[i] for i in keep), M, K, C, Kb, Cb, u)
+    return LinearModel(model.name, where, driven, tuple(names[i] for i in keep), M, K, C, Kb, Cb, u, model.roles.head)
 
 
 def _row_sum(A: np.ndarray) -> np.ndarray:
@@ -485,9 +495,9 @@ def _response(lin: LinearModel, f: np.ndarray, value: np.ndarray, quantity: str,
 
 
 def transmissibility(
-    model: Model | LinearModel, frequency_hz: Any, node: str = "head", *, at: At | None = None
+    model: Model | LinearModel, frequency_hz: Any, node: str | None = None, *, at: At | None = None
 ) -> FrequencyResponse:
-    """Base-to-``node`` transmissibility ``X_node / U_b`` [-] (STHT for ``node="head"``).
+    """Base-to-``node`` transmissibility ``X_node / U_b`` [-] (STHT for the head).
 
     The same ratio holds for displacement, velocity and acceleration: base acceleration to
     node acceleration. Tends to 1 as ``f -> 0`` (the body moves rigidly with the base).
@@ -497,13 +507,17 @@ def transmissibility(
     model : Model or LinearModel
     frequency_hz : array_like
         Grid [Hz], finite and > 0.
-    node : str
-        A free node (default ``head``).
+    node : str, optional
+        A free node (default: the model's head, ``roles.head``).
     at : {"seat", "floor"}, optional
         Where the base is (module docstring).
     """
     lin = _linear(model, at)
     f = _grid(frequency_hz)
+    if node is None:
+        if lin.head is None:
+            raise InputError(f"model {lin.model!r} names no head node (roles.head); pass node=NAME")
+        node = lin.head
     if not isinstance(node, str):
         raise InputError(f"node must be a node name, got {node!r}")
     i = lin.index(node)
@@ -538,7 +552,7 @@ def frequency_response(
     frequency_hz: Any,
     quantity: Quantity = "stht",
     *,
-    node: str = "head",
+    node: str | None = None,
     at: At | None = None,
 ) -> FrequencyResponse:
     """Dispatch on ``quantity``: ``stht`` (:func:`transmissibility` to ``node``),

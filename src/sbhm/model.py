@@ -40,6 +40,43 @@ class Section:
 
 
 @dataclass(frozen=True)
+class Roles:
+    """What the parts of a model stand for, so that criteria, ride metrics, frequency
+    responses and attachments never guess from names (docs/physics.md §3).
+
+    Node roles: ``seat`` the seat surface (its acceleration feeds the DRI and the seat's
+    ride metrics; ``"base"`` where the driven base is the seat surface, as in the
+    published models without a seat DOF), ``head`` (HIC, transmissibility, the roof contact), ``pelvis``
+    (the lap belt). Section roles: ``lumbar`` (lumbar compression) and ``neck`` (upper
+    neck axial force). A role left ``None`` switches off what needs it, with a note.
+    """
+
+    seat: str | None = None
+    head: str | None = None
+    pelvis: str | None = None
+    lumbar: str | None = None
+    neck: str | None = None
+
+    NODE_ROLES = ("seat", "head", "pelvis")
+    SECTION_ROLES = ("lumbar", "neck")
+
+    def to_dict(self) -> dict[str, str]:
+        return {k: v for k in self.NODE_ROLES + self.SECTION_ROLES if (v := getattr(self, k)) is not None}
+
+    @classmethod
+    def from_dict(cls, data: Any) -> "Roles":
+        if not isinstance(data, dict):
+            raise InputError(f"roles must be an object of role names, got {type(data).__name__}")
+        known = cls.NODE_ROLES + cls.SECTION_ROLES
+        for key, value in data.items():
+            if key not in known:
+                raise InputError(f"roles.{key}: unknown role; roles are {', '.join(known)}")
+            if not isinstance(value, str):
+                raise InputError(f"roles.{key} must be a node or section name (a string), got {value!r}")
+        return cls(**data)
+
+
+@dataclass(frozen=True)
 class Model:
     """A one-dimensional lumped-mass model.
 
@@ -55,6 +92,9 @@ class Model:
         Named cuts; every element name they list must exist.
     description, citation : str
         Shown by ``sbhm models``; the citation of the published parameter set.
+    roles : Roles
+        Which node is the seat surface, the head, the pelvis and which sections are the
+        lumbar spine and the neck (the built-in models set them all).
     """
 
     name: str
@@ -63,6 +103,7 @@ class Model:
     sections: tuple[Section, ...] = ()
     description: str = ""
     citation: str = ""
+    roles: Roles = Roles()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "nodes", tuple(self.nodes))
@@ -96,6 +137,17 @@ class Model:
             for name in s.elements:
                 if name not in element_names:
                     raise InputError(f"section {s.name!r} refers to the unknown element {name!r}")
+        if not isinstance(self.roles, Roles):
+            raise InputError(f"model {self.name!r}: roles must be a sbhm.Roles, got {type(self.roles).__name__}")
+        for role in Roles.NODE_ROLES:
+            node = getattr(self.roles, role)
+            if node is not None and node not in names and not (role == "seat" and node == BASE):
+                raise InputError(f"model {self.name!r}: roles.{role} names the unknown node {node!r}")
+        section_names = {s.name for s in self.sections}
+        for role in Roles.SECTION_ROLES:
+            section = getattr(self.roles, role)
+            if section is not None and section not in section_names:
+                raise InputError(f"model {self.name!r}: roles.{role} names the unknown section {section!r}")
         # every node must be reachable from the base through elements that act at rest
         adjacency: dict[str, set[str]] = {n: set() for n in known}
         for e in self.elements:
@@ -162,6 +214,7 @@ class Model:
             "nodes": [{"name": n.name, "mass": n.mass} for n in self.nodes],
             "elements": [e.to_dict() for e in self.elements],
             "sections": {s.name: list(s.elements) for s in self.sections},
+            "roles": self.roles.to_dict(),
         }
 
     @classmethod
@@ -174,6 +227,7 @@ class Model:
                 sections=tuple(Section(k, tuple(v)) for k, v in data.get("sections", {}).items()),
                 description=str(data.get("description", "")),
                 citation=str(data.get("citation", "")),
+                roles=Roles.from_dict(data.get("roles", {})),
             )
         except (KeyError, TypeError, AttributeError, ValueError) as exc:
             raise InputError(f"model definition is malformed: missing or wrong field {exc}") from None

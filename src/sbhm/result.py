@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from sbhm.errors import InputError
+from sbhm.model import Roles
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -77,6 +78,7 @@ class Result:
     section_force: np.ndarray
     peak_array: np.ndarray  # (5, elements + sections), rows as in Peak
     deflection_array: np.ndarray | None = None  # (2, elements), rows as in DeflectionRange
+    roles: Roles = Roles()  # the model's roles (which node is the head, ...)
 
     # ------------------------------------------------------------------ peaks
     def peaks(self, kind: Literal["sections", "elements"] = "sections") -> dict[str, Peak]:

@@ -94,9 +94,10 @@ def ride(
         duration = float(excitation.t[-1])
     res = simulate(model, excitation, duration=duration, solver=solver, dt=dt, output_dt=1.0 / rate)
     fs = 1.0 / (res.time[1] - res.time[0]) if res.time.size > 1 else rate
-    seat_node = "seat" if "seat" in res.node_names else BASE
-    if "head" not in res.node_names:
-        raise InputError(f"model {model.name!r} has no node 'head' to evaluate")
+    seat_node = model.roles.seat or BASE  # no seat role: the base (a note in the docs)
+    head_node = model.roles.head
+    if head_node is None:
+        raise InputError(f"model {model.name!r} names no head node (roles.head) to evaluate")
 
     def metrics(node: str) -> VibrationMetrics:
         return vibration_metrics(res.node(node, "a"), fs, weighting)
@@ -115,7 +116,7 @@ def ride(
         solver=res.solver,
         floor=metrics(BASE),
         seat=metrics(seat_node),
-        head=metrics("head"),
+        head=metrics(head_node),
         sections=sections,
     )
 

@@ -161,6 +161,7 @@ def simulate(
         section_force=rec[:, 3 * nn + 2 * ne : 3 * nn + 2 * ne + ns],
         peak_array=np.asarray(peaks),
         deflection_array=np.asarray(drange),
+        roles=model.roles,
     )
 
 

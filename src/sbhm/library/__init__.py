@@ -10,6 +10,7 @@ from sbhm.library import boileau_rakheja_1998, sbhm_default, wan_schimmels_1995
 from sbhm.library.attachments import Belt, Roof, with_belt, with_roof
 from sbhm.library.seat import Seat, with_seat
 from sbhm.model import Model
+from sbhm.solvers.static import static_equilibrium
 
 #: literature models: published form has the buttock element on the base (no seat)
 _LITERATURE: dict[str, Callable[[], Model]] = {
@@ -69,13 +70,17 @@ def load_model(
             model = with_seat(model, seat if isinstance(seat, Seat) else Seat())
     else:
         raise InputError(f"unknown model {key!r}; choose one of {', '.join(MODEL_NAMES)} or a model .json file")
+    if headroom is None and roof is None and not belt:
+        return model
+    # attachments act after settling and leave the seated equilibrium as it is: one solve
+    eq = static_equilibrium(model)
     if headroom is not None or roof is not None:
         base_roof = roof or Roof(headroom if headroom is not None else 0.0)
         if headroom is not None:
             base_roof = Roof(headroom, base_roof.stiffness, base_roof.damping)
-        model = with_roof(model, base_roof)
+        model = with_roof(model, base_roof, eq)
     if belt:
-        model = with_belt(model, belt if isinstance(belt, Belt) else Belt())
+        model = with_belt(model, belt if isinstance(belt, Belt) else Belt(), eq)
     return model
 
 

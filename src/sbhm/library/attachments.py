@@ -10,7 +10,7 @@ from sbhm._checks import finite
 from sbhm.elements import Contact, Element, LinearSpring, Strap
 from sbhm.errors import InputError
 from sbhm.model import BASE, Model, Section
-from sbhm.solvers.static import static_equilibrium
+from sbhm.solvers.static import Equilibrium, static_equilibrium
 
 
 @dataclass(frozen=True)
@@ -45,33 +45,39 @@ class Belt:
         object.__setattr__(self, "slack", finite("belt slack [m]", self.slack, minimum=0.0))
 
 
-def with_roof(model: Model, roof: Roof) -> Model:
-    """Add the contact ``head_roof`` (lower ``head``, upper ``base``: the roof moves with the
-    cab) that closes when the head rises ``roof.headroom`` above its seated equilibrium,
-    and the section ``head_roof``. It acts from ``t = 0`` (after settling)."""
-    if "head" not in model.node_names:
-        raise InputError(f"model {model.name!r} has no node 'head' for a roof contact")
-    eq = static_equilibrium(model)
-    u_head = eq.u[model.node_names.index("head")]
+def with_roof(model: Model, roof: Roof, equilibrium: Equilibrium | None = None) -> Model:
+    """Add the contact ``head_roof`` (lower: the head node, ``roles.head``; upper ``base``:
+    the roof moves with the cab) that closes when the head rises ``roof.headroom`` above
+    its seated equilibrium, and the section ``head_roof``. It acts from ``t = 0`` (after
+    settling). ``equilibrium`` is the model's static state when the caller has it."""
+    head = model.roles.head
+    if head is None:
+        raise InputError(f"model {model.name!r} names no head node (roles.head) for a roof contact")
+    eq = equilibrium or static_equilibrium(model)
+    u_head = eq.u[model.node_names.index(head)]
     contact = Contact(LinearSpring(roof.stiffness), roof.damping, gap=u_head + roof.headroom)
     return model.replace(
-        elements=model.elements + (Element("head_roof", "head", BASE, contact, after_settle=True),),
+        elements=model.elements + (Element("head_roof", head, BASE, contact, after_settle=True),),
         sections=model.sections + (Section("head_roof", ("head_roof",)),),
         description=model.description + f", roof {roof.headroom * 1000:g} mm above the head",
     )
 
 
-def with_belt(model: Model, belt: Belt) -> Model:
-    """Add the strap ``lap_belt`` (lower: ``seat`` or ``base``, upper: ``pelvis``), snug at
-    the seated equilibrium plus ``belt.slack``; it acts from ``t = 0`` (after settling)."""
-    if "pelvis" not in model.node_names:
-        raise InputError(f"model {model.name!r} has no node 'pelvis' for a lap belt")
-    anchor = "seat" if "seat" in model.node_names else BASE
-    eq = static_equilibrium(model)
+def with_belt(model: Model, belt: Belt, equilibrium: Equilibrium | None = None) -> Model:
+    """Add the strap ``lap_belt`` (lower: the seat surface ``roles.seat``, or the base;
+    upper: the pelvis, ``roles.pelvis``), snug at the seated equilibrium plus
+    ``belt.slack``; it acts from ``t = 0`` (after settling). ``equilibrium`` is the
+    model's static state when the caller has it (elements placed after settling do not
+    change it)."""
+    pelvis = model.roles.pelvis
+    if pelvis is None:
+        raise InputError(f"model {model.name!r} names no pelvis node (roles.pelvis) for a lap belt")
+    anchor = model.roles.seat or BASE
+    eq = equilibrium or static_equilibrium(model)
     names = model.node_names
-    delta_eq = eq.u[names.index(anchor)] - eq.u[names.index("pelvis")]
+    delta_eq = eq.u[names.index(anchor)] - eq.u[names.index(pelvis)]
     strap = Strap(LinearSpring(belt.stiffness), belt.damping, slack=belt.slack - delta_eq)
     return model.replace(
-        elements=model.elements + (Element("lap_belt", anchor, "pelvis", strap, after_settle=True),),
+        elements=model.elements + (Element("lap_belt", anchor, pelvis, strap, after_settle=True),),
         description=model.description + ", lap belt",
     )

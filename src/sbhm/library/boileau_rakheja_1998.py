@@ -10,7 +10,7 @@ International Journal of Industrial Ergonomics 22, 449–472.
 from __future__ import annotations
 
 from sbhm.elements import Element, LinearSpring, SpringDamper
-from sbhm.model import BASE, Model, Node, Section
+from sbhm.model import BASE, Model, Node, Roles, Section
 
 NAME = "boileau-rakheja-1998"
 CITATION = (
@@ -37,4 +37,5 @@ def build() -> Model:
         sections=tuple(Section(n, (n,)) for n, *_ in SEGMENTS),
         description="Boileau-Rakheja 4-DOF linear seated driver (pelvis, lower torso, upper torso, head)",
         citation=CITATION,
+        roles=Roles(seat=BASE, head="head", pelvis="pelvis", lumbar="lumbar", neck="cervical"),
     )

@@ -32,7 +32,7 @@ from __future__ import annotations
 from sbhm.elements import Contact, Element, SpringDamper, TabulatedStiffness
 from sbhm.library import boileau_rakheja_1998 as br
 from sbhm.library.seat import Seat
-from sbhm.model import BASE, GRAVITY, Model, Node, Section
+from sbhm.model import BASE, GRAVITY, Model, Node, Roles, Section
 
 NAME = "sbhm"
 CITATION = (
@@ -84,4 +84,5 @@ def build(seat: Seat | None = None) -> Model:
         sections=tuple(Section(e.name, (e.name,)) for e in elements),
         description="SBHM 5-DOF (seat + 4 segments), nonlinear tabulated k1..k5 (project default tables)",
         citation=CITATION,
+        roles=Roles(seat="seat", head="head", pelvis="pelvis", lumbar="lumbar", neck="cervical"),
     )

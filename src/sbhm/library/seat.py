@@ -6,6 +6,8 @@ but gives no values: the defaults here are **the project's assumptions**.
 
 from __future__ import annotations
 
+import dataclasses
+
 from dataclasses import dataclass
 
 from sbhm._checks import finite
@@ -33,7 +35,8 @@ class Seat:
 
 def with_seat(model: Model, seat: Seat) -> Model:
     """Put ``model`` on a seat: a node ``seat`` on the element ``seat_base`` (base → seat);
-    every element that sat on the base now sits on the seat."""
+    every element that sat on the base now sits on the seat, and ``roles.seat`` is the
+    new node."""
     if "seat" in model.node_names:
         raise InputError(f"seat: model {model.name!r} already has a seat DOF; drop seat=/--seat")
     moved = tuple(
@@ -45,4 +48,5 @@ def with_seat(model: Model, seat: Seat) -> Model:
         elements=(base,) + moved,
         sections=(Section("seat_base", ("seat_base",)),) + model.sections,
         description=model.description + f", on a {seat.mass:g} kg seat",
+        roles=dataclasses.replace(model.roles, seat="seat"),
     )

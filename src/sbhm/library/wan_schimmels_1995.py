@@ -10,7 +10,7 @@ seated human exposed to whole body vibration. Advances in Bioengineering, ASME B
 from __future__ import annotations
 
 from sbhm.elements import Element, LinearSpring, SpringDamper
-from sbhm.model import BASE, Model, Node, Section
+from sbhm.model import BASE, Model, Node, Roles, Section
 
 NAME = "wan-schimmels-1995"
 CITATION = (
@@ -45,4 +45,5 @@ def build() -> Model:
         ),
         description="Wan-Schimmels 4-DOF linear seated human with the k31 spinal bypass",
         citation=CITATION,
+        roles=Roles(seat=BASE, head="head", pelvis="pelvis", lumbar="lumbar", neck="cervical"),
     )
