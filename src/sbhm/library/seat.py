@@ -7,7 +7,6 @@ but gives no values: the defaults here are **the project's assumptions**.
 from __future__ import annotations
 
 import dataclasses
-
 from dataclasses import dataclass
 
 from sbhm._checks import finite
