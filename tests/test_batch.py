@@ -100,7 +100,7 @@ def test_variants_absorber_parameters_and_settle() -> None:
         ({"head.mass": [0.0]}, "must be > 0 kg"),
         ({"lumbar.damping": [float("nan")]}, "must be finite"),
         ({"lumbar.gap": [0.0]}, "has no parameter 'gap'"),
-        ({"lumbar.colour": [1.0]}, "unknown parameter 'colour'"),
+        ({"lumbar.colour": [1.0]}, "has no parameter 'colour'; it has damping, table_scale"),
         ({"lumbar.damping": [1.0, 2.0], "head.mass": [5.0]}, "same number"),
         ({}, "at least one column"),
     ],

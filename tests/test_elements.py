@@ -127,6 +127,18 @@ def test_tables_validation():
         TabulatedForce((0.0, "x"), (0.0, 1.0))
 
 
+def test_negative_stiffness_knots_and_falling_unilateral_force_tables_refused():
+    # issue 11: a negative stiffness knot gave -2 448 N at 30 mm compression
+    with pytest.raises(InputError, match=r"stiffness\[1\] must be >= 0, got -100000"):
+        TabulatedStiffness((0.0, 0.03), (1e5, -1e5))
+    with pytest.raises(InputError, match=r"force\[2\] must not fall below force\[1\]"):
+        Contact(TabulatedForce((0.0, 0.01, 0.02), (0.0, 100.0, 50.0)), 0.0)
+    with pytest.raises(InputError, match=r"strap spring.force\[1\]"):
+        Strap(TabulatedForce((0.0, 0.01), (10.0, 5.0)), 0.0)
+    # a bilateral spring may soften (a physically unstable model is the user's choice)
+    SpringDamper(TabulatedForce((-1.0, 1.0), (1e9, -1e9)), 0.0)
+
+
 def test_negative_stiffness_and_damping_refused():
     with pytest.raises(InputError, match="stiffness"):
         LinearSpring(-1.0)
@@ -155,7 +167,9 @@ def test_negative_stiffness_and_damping_refused():
 def test_table_round_trip(tmp_path, suffix, table):
     # awkward values that only survive an exact (repr) write
     cls = type(table)
-    t = cls((-0.1 / 3.0, 0.0, 1e-3 / 7.0, 0.2), (-1.0 / 3.0, 0.0, math.pi, 1e5 / 7.0))
+    # (stiffness ordinates must be >= 0; a force table may go negative in tension)
+    first = 1.0 / 3.0 if cls is TabulatedStiffness else -1.0 / 3.0
+    t = cls((-0.1 / 3.0, 0.0, 1e-3 / 7.0, 0.2), (first, 0.0, math.pi, 1e5 / 7.0))
     path = tmp_path / f"table{suffix}"
     t.save(path)
     back = cls.load(path)

@@ -13,10 +13,11 @@ from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
 from sbhm.simulate import DEFAULT_DT, METHODS, _where, settle_seconds
 from sbhm.solvers import kernel as K
+from sbhm.solvers import layout as L
 from sbhm.solvers.linear import packed_tangents, state_matrices
 from sbhm.solvers.packing import PackedExcitation, pack_excitation, pack_model
 from sbhm.solvers.stability import stable_step, stable_steps
-from sbhm.solvers.static import static_equilibrium
+from sbhm.solvers.static import initial_sets, static_equilibrium
 from sbhm.variants import ModelVariants
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -134,7 +135,7 @@ def simulate_batch(
     finally:
         numba.set_num_threads(threads)
     messages = np.full(runs, "ok", dtype=object)
-    for r in np.flatnonzero(status != K.STATUS_OK):
+    for r in np.flatnonzero(status != L.STATUS_OK):
         error = DivergenceError(float(fail_time[r]), f"run {r}, {_where(structure, int(where[r]))}")
         if on_divergence == "raise":
             raise error
@@ -234,11 +235,7 @@ def _variant_arrays(variants: ModelVariants, solver: str, step: float) -> tuple:
             f"dt = {step:g} s is above the stability bound of {solver} for run {r} of the variants: "
             f"the largest stable step there is {bounds[r]:.3g} s"
         )
-    p_eq = np.zeros((runs, base.ei.shape[0]))
-    for e in np.flatnonzero((base.ei[:, 2] == K.KIND_ABSORBER) & (base.ep[:, 3] < 0)):
-        lo, up = base.ei[e, 0], base.ei[e, 1]
-        crush = u_eq[:, lo] - u_eq[:, up] - variants.ep[:, e, 4] / variants.ep[:, e, 0]
-        p_eq[:, e] = np.clip(crush, 0.0, variants.ep[:, e, 5])
+    p_eq = initial_sets(base.ei, variants.ep, u_eq)
     return base, variants.minv, variants.ep, tx, variants.ty, u_eq, p_eq
 
 

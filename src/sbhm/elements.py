@@ -3,10 +3,17 @@
 Sign convention (docs/physics.md §1): an element joins a ``lower`` node to an ``upper``
 node; its deflection is ``delta = u_lower - u_upper`` [m] (shortening, compression
 positive), its rate ``delta_dot`` [m/s], and its force [N] is compression positive:
-it pushes the upper node up and the lower node down.
+it pushes the upper node up and the lower node down. The laws' equations are in
+docs/physics.md §2.
 
-Every law here has a plain-Python ``force`` method. It is the reference against which
-the compiled kernel (:mod:`sbhm.solvers.kernel`) is tested; the kernel never calls it.
+**Each law is declared once, here**, by its class: its parameters (``PARAMETERS``:
+name, unit, bounds, the packed column it fills, its model-file default), its codes and
+model-file name, how it packs into the kernel's arrays (``pack``), its tangent on packed
+arrays for linearisation and step bounds (``packed_tangent``), and which of its numbers
+:func:`sbhm.model_variants` and studies may vary (every parameter with a column, plus
+``table_scale`` of a table). Packing, linearisation, variants and the command line read
+these declarations. Every law also has a plain-Python ``force`` method: the reference
+against which the compiled kernel (:mod:`sbhm.solvers.kernel`) is tested.
 """
 
 from __future__ import annotations
@@ -15,29 +22,81 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, ClassVar, Union
 
 import numpy as np
 
 from sbhm._checks import finite
 from sbhm.errors import InputError
+from sbhm.solvers import layout as L
 
 
-def _table(name: str, x: Any, y: Any, y_name: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Validate a lookup table: finite, at least 2 points, strictly increasing abscissa."""
+@dataclass(frozen=True)
+class Parameter:
+    """One number of a law, as declared by the law.
+
+    ``name`` is the attribute, the model-file key and the variant/study name; ``label``
+    and ``unit`` are shown to people; ``minimum`` (``None``: any finite value) and
+    ``strict`` bound it; ``column`` is the ``ep`` column (:mod:`sbhm.solvers.layout`) it
+    packs into; ``default`` is its documented model-file default (``None``: required).
+    """
+
+    name: str
+    label: str
+    unit: str
+    minimum: float | None = 0.0
+    strict: bool = False
+    column: int | None = None
+    default: float | None = None
+    aliases: tuple[str, ...] = ()
+
+    def check(self, value: Any, path: str) -> float:
+        """``value`` as a validated float; ``path`` names it in the error."""
+        if isinstance(value, bool):
+            raise InputError(f"{path} must be a number [{self.unit}], got {value!r}")
+        return finite(f"{path} [{self.unit}]", value, minimum=self.minimum, strict=self.strict)
+
+    def read(self, data: dict[str, Any], path: str) -> float:
+        """The parameter from a model-file object, required unless it has a default."""
+        if self.name not in data:
+            if self.default is None:
+                raise InputError(f"{path}.{self.name} is missing: give the {self.label} [{self.unit}]")
+            return self.default
+        return self.check(data[self.name], f"{path}.{self.name}")
+
+
+def _check_parameters(law: Any) -> None:
+    """Validate a law's declared parameters in place, naming each ``<law>.<parameter>``."""
+    kind = getattr(law, "TYPE", None) or law.LAW
+    for p in law.PARAMETERS:
+        object.__setattr__(law, p.name, p.check(getattr(law, p.name), f"{kind}.{p.name} ({p.label})"))
+
+
+def _table(path: str, x: Any, y: Any, y_name: str, y_minimum: float | None) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Validate a lookup table: finite, at least 2 points, strictly increasing abscissa,
+    ordinates at or above ``y_minimum`` where given."""
     try:
         xa = np.asarray(x, dtype=float).ravel()
         ya = np.asarray(y, dtype=float).ravel()
     except (TypeError, ValueError):
-        raise InputError(f"{name}: table values must be numbers") from None
+        raise InputError(f"{path}: table values must be numbers") from None
     if xa.size != ya.size:
-        raise InputError(f"{name}: deflection has {xa.size} points but {y_name} has {ya.size}")
+        raise InputError(f"{path}: deflection has {xa.size} points but {y_name} has {ya.size}")
     if xa.size < 2:
-        raise InputError(f"{name}: a table needs at least 2 points, got {xa.size}")
-    if not (np.all(np.isfinite(xa)) and np.all(np.isfinite(ya))):
-        raise InputError(f"{name}: table values must be finite")
-    if np.any(np.diff(xa) <= 0):
-        raise InputError(f"{name}: deflection values must be strictly increasing")
+        raise InputError(f"{path}: a table needs at least 2 points, got {xa.size}")
+    for name, arr in (("deflection", xa), (y_name, ya)):
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise InputError(f"{path}.{name}[{bad[0]}] must be finite, got {arr[bad[0]]}")
+    falls = np.flatnonzero(np.diff(xa) <= 0)
+    if falls.size:
+        j = int(falls[0]) + 1
+        raise InputError(f"{path}.deflection[{j}] must be above deflection[{j - 1}] (strictly increasing), got {xa[j]:g}")
+    if y_minimum is not None:
+        low = np.flatnonzero(ya < y_minimum)
+        if low.size:
+            j = int(low[0])
+            raise InputError(f"{path}.{y_name}[{j}] must be >= {y_minimum:g}, got {ya[j]:g}")
     return tuple(xa.tolist()), tuple(ya.tolist())
 
 
@@ -60,6 +119,12 @@ def interpolate(x: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> float
     return ys[j] + slope * (x - xs[j])
 
 
+def _table_segment(x: np.ndarray, xs: np.ndarray) -> np.ndarray:
+    """Segment index of each ``x`` as the kernel's lookup chooses it (the right segment at
+    a knot, the end segments extrapolated)."""
+    return np.clip(np.searchsorted(xs, x, side="right") - 1, 0, xs.size - 2)
+
+
 # --------------------------------------------------------------------------- springs
 
 
@@ -69,8 +134,12 @@ class LinearSpring:
 
     k: float
 
+    CODE: ClassVar[int] = L.SPRING_LINEAR
+    LAW: ClassVar[str] = "linear"
+    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (Parameter("k", "stiffness k", "N/m", column=L.STIFFNESS),)
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "k", finite("spring stiffness k [N/m]", self.k, minimum=0.0))
+        _check_parameters(self)
 
     def force(self, x: float) -> float:
         return self.k * x
@@ -80,11 +149,81 @@ class LinearSpring:
         return self.k
 
     def to_dict(self) -> dict[str, Any]:
-        return {"law": "linear", "k": self.k}
+        return {"law": self.LAW, "k": self.k}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], path: str) -> "LinearSpring":
+        return cls(*(p.read(data, path) for p in cls.PARAMETERS))
+
+    def pack(self, ei_row: np.ndarray, ep_row: np.ndarray, tx: list[float], ty: list[float]) -> None:
+        ei_row[L.SPRING] = self.CODE
+        ep_row[L.STIFFNESS] = self.k
+
+    @staticmethod
+    def packed_tangent(x: np.ndarray, ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """dF/dx [N/m] at ``x`` (rows: runs; ``ep`` the element's columns per run)."""
+        return ep[:, L.STIFFNESS]
+
+    @staticmethod
+    def steepest(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """The largest tangent [N/m] the law can reach at any deflection (rows: runs)."""
+        return ep[:, L.STIFFNESS]
+
+
+class _Table:
+    """What the two lookup-table springs share: a table ``(deflection [m], ordinate)``
+    packed into the kernel's concatenated ``tx``/``ty``, variable by ``table_scale``."""
+
+    deflection: tuple[float, ...]
+    ORDINATE: ClassVar[str]
+    ORDINATE_UNIT: ClassVar[str]
+    ORDINATE_MINIMUM: ClassVar[float | None]
+    CODE: ClassVar[int]
+    LAW: ClassVar[str]
+    PARAMETERS: ClassVar[tuple[Parameter, ...]] = ()
+
+    @property
+    def ordinates(self) -> tuple[float, ...]:
+        raise NotImplementedError
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"law": self.LAW, "deflection": list(self.deflection), self.ORDINATE: list(self.ordinates)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], path: str) -> Any:
+        for key in ("deflection", cls.ORDINATE):
+            if key not in data:
+                raise InputError(f"{path}.{key} is missing: give the table's {key} values")
+            if not isinstance(data[key], list):
+                raise InputError(f"{path}.{key} must be a list of numbers, got {data[key]!r}")
+        x, y = _table(path, data["deflection"], data[cls.ORDINATE], cls.ORDINATE, cls.ORDINATE_MINIMUM)
+        return cls(x, y)  # type: ignore[call-arg]
+
+    def pack(self, ei_row: np.ndarray, ep_row: np.ndarray, tx: list[float], ty: list[float]) -> None:
+        ei_row[L.SPRING] = self.CODE
+        ei_row[L.TABLE_OFFSET] = len(tx)
+        ei_row[L.TABLE_LENGTH] = len(self.deflection)
+        tx.extend(self.deflection)
+        ty.extend(self.ordinates)
+
+    def _validate(self, y_field: str) -> None:
+        x, y = _table(f"{self.LAW} table", self.deflection, getattr(self, y_field), self.ORDINATE, self.ORDINATE_MINIMUM)
+        object.__setattr__(self, "deflection", x)
+        object.__setattr__(self, y_field, y)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Any:
+        """Read a table from CSV (two columns: deflection [m], ordinate) or JSON."""
+        x, y = _read_table(Path(path), cls.ORDINATE)
+        return cls(x, y)  # type: ignore[call-arg]
+
+    def save(self, path: str | Path) -> None:
+        """Write the table as CSV or JSON (chosen by the file suffix)."""
+        _write_table(Path(path), self.deflection, self.ordinates, self.ORDINATE, self.ORDINATE_UNIT)
 
 
 @dataclass(frozen=True)
-class TabulatedForce:
+class TabulatedForce(_Table):
     """Force–deflection lookup table ``(deflection [m], force [N])``.
 
     Linear interpolation between points, linear extrapolation beyond the ends.
@@ -93,10 +232,18 @@ class TabulatedForce:
     deflection: tuple[float, ...]
     force_values: tuple[float, ...]
 
+    CODE: ClassVar[int] = L.SPRING_FORCE_TABLE
+    LAW: ClassVar[str] = "force_table"
+    ORDINATE: ClassVar[str] = "force"
+    ORDINATE_UNIT: ClassVar[str] = "N"
+    ORDINATE_MINIMUM: ClassVar[float | None] = None
+
     def __post_init__(self) -> None:
-        x, y = _table("force-deflection table", self.deflection, self.force_values, "force")
-        object.__setattr__(self, "deflection", x)
-        object.__setattr__(self, "force_values", y)
+        self._validate("force_values")
+
+    @property
+    def ordinates(self) -> tuple[float, ...]:
+        return self.force_values
 
     def force(self, x: float) -> float:
         return interpolate(x, self.deflection, self.force_values)
@@ -104,23 +251,23 @@ class TabulatedForce:
     def tangent(self, x: float, h: float = 1e-9) -> float:
         return (self.force(x + h) - self.force(x - h)) / (2 * h)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"law": "force_table", "deflection": list(self.deflection), "force": list(self.force_values)}
+    @staticmethod
+    def packed_tangent(x: np.ndarray, ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """dF/dx [N/m]: the slope of the segment the kernel uses at ``x`` (``ys`` per run)."""
+        j = _table_segment(x, xs)
+        rows = np.arange(x.shape[0])
+        return (ys[rows, j + 1] - ys[rows, j]) / (xs[j + 1] - xs[j])
 
-    @classmethod
-    def load(cls, path: str | Path) -> "TabulatedForce":
-        """Read a table from CSV (two columns: deflection m, force N) or JSON."""
-        x, y = _read_table(Path(path), "force")
-        return cls(x, y)
-
-    def save(self, path: str | Path) -> None:
-        """Write the table as CSV or JSON (chosen by the file suffix)."""
-        _write_table(Path(path), self.deflection, self.force_values, "force", "N")
+    @staticmethod
+    def steepest(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """The steepest segment slope [N/m] (extrapolation continues the end segments)."""
+        return (np.diff(ys, axis=1) / np.diff(xs)[None, :]).max(axis=1)
 
 
 @dataclass(frozen=True)
-class TabulatedStiffness:
-    """Stiffness–deflection lookup table ``(deflection [m], stiffness [N/m])``.
+class TabulatedStiffness(_Table):
+    """Stiffness–deflection lookup table ``(deflection [m], stiffness [N/m])``, stiffness
+    ordinates >= 0.
 
     The force is ``k(x) * x`` with ``k`` interpolated linearly (linear extrapolation):
     the paper's Simulink blocks look up a stiffness from the deflection and multiply.
@@ -129,10 +276,18 @@ class TabulatedStiffness:
     deflection: tuple[float, ...]
     stiffness: tuple[float, ...]
 
+    CODE: ClassVar[int] = L.SPRING_STIFFNESS_TABLE
+    LAW: ClassVar[str] = "stiffness_table"
+    ORDINATE: ClassVar[str] = "stiffness"
+    ORDINATE_UNIT: ClassVar[str] = "N/m"
+    ORDINATE_MINIMUM: ClassVar[float | None] = 0.0
+
     def __post_init__(self) -> None:
-        x, y = _table("stiffness-deflection table", self.deflection, self.stiffness, "stiffness")
-        object.__setattr__(self, "deflection", x)
-        object.__setattr__(self, "stiffness", y)
+        self._validate("stiffness")
+
+    @property
+    def ordinates(self) -> tuple[float, ...]:
+        return self.stiffness
 
     def force(self, x: float) -> float:
         return interpolate(x, self.deflection, self.stiffness) * x
@@ -140,21 +295,47 @@ class TabulatedStiffness:
     def tangent(self, x: float, h: float = 1e-9) -> float:
         return (self.force(x + h) - self.force(x - h)) / (2 * h)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"law": "stiffness_table", "deflection": list(self.deflection), "stiffness": list(self.stiffness)}
+    @staticmethod
+    def packed_tangent(x: np.ndarray, ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """d/dx [k(x) x] = k(x) + k'(x) x [N/m] on the kernel's segment at ``x``."""
+        j = _table_segment(x, xs)
+        rows = np.arange(x.shape[0])
+        y0 = ys[rows, j]
+        slope = (ys[rows, j + 1] - y0) / (xs[j + 1] - xs[j])
+        return y0 + slope * (x - xs[j]) + slope * x
 
-    @classmethod
-    def load(cls, path: str | Path) -> "TabulatedStiffness":
-        """Read a table from CSV (two columns: deflection m, stiffness N/m) or JSON."""
-        x, y = _read_table(Path(path), "stiffness")
-        return cls(x, y)
-
-    def save(self, path: str | Path) -> None:
-        """Write the table as CSV or JSON (chosen by the file suffix)."""
-        _write_table(Path(path), self.deflection, self.stiffness, "stiffness", "N/m")
+    @staticmethod
+    def steepest(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """The largest tangent [N/m] over the knots and segment ends: on a segment the
+        tangent k + k' x + k' x is linear in x, so its extremes lie at the segment ends
+        (the end segments are evaluated at their knots; beyond them a rising stiffness
+        grows without bound, which a step bound over the reached range must cover)."""
+        slope = np.diff(ys, axis=1) / np.diff(xs)[None, :]
+        left = ys[:, :-1] + 2.0 * slope * xs[None, :-1]
+        right = ys[:, 1:] + 2.0 * slope * xs[None, 1:]
+        return np.maximum(left, right).max(axis=1)
 
 
 SpringLaw = Union[LinearSpring, TabulatedForce, TabulatedStiffness]
+#: every spring law, by its model-file name
+SPRING_LAWS: dict[str, type] = {cls.LAW: cls for cls in (LinearSpring, TabulatedForce, TabulatedStiffness)}
+
+
+def spring_from_dict(data: Any, path: str = "spring") -> SpringLaw:
+    """Inverse of ``to_dict`` for spring laws; ``path`` names the object in errors."""
+    if not isinstance(data, dict):
+        raise InputError(f"{path} must be an object with a 'law' field, got {data!r}")
+    law = data.get("law")
+    if law not in SPRING_LAWS:
+        raise InputError(f"{path}.law: unknown spring law {law!r}; expected {', '.join(SPRING_LAWS)}")
+    cls = SPRING_LAWS[law]
+    allowed = {"law"} | {p.name for p in cls.PARAMETERS}  # type: ignore[attr-defined]
+    if issubclass(cls, _Table):
+        allowed |= {"deflection", cls.ORDINATE}
+    extra = sorted(set(data) - allowed)
+    if extra:
+        raise InputError(f"{path}.{extra[0]}: unknown field of a {law} spring; it has {', '.join(sorted(allowed))}")
+    return cls.from_dict(data, path)  # type: ignore[no-any-return, attr-defined]
 
 
 def _read_table(path: Path, y_name: str) -> tuple[list[float], list[float]]:
@@ -195,23 +376,77 @@ def _write_table(path: Path, x: tuple[float, ...], y: tuple[float, ...], y_name:
     path.write_text("\n".join(lines) + "\n")
 
 
-def spring_from_dict(data: dict[str, Any]) -> SpringLaw:
-    """Inverse of ``to_dict`` for spring laws."""
-    law = data.get("law")
-    if law == "linear":
-        return LinearSpring(data["k"])
-    if law == "force_table":
-        return TabulatedForce(tuple(data["deflection"]), tuple(data["force"]))
-    if law == "stiffness_table":
-        return TabulatedStiffness(tuple(data["deflection"]), tuple(data["stiffness"]))
-    raise InputError(f"unknown spring law {law!r}; expected linear, force_table or stiffness_table")
-
-
 # --------------------------------------------------------------------------- element laws
+
+def _check_unilateral_table(spring: SpringLaw, what: str) -> None:
+    if isinstance(spring, TabulatedForce):
+        falls = np.flatnonzero(np.diff(spring.force_values) < 0)
+        if falls.size:
+            j = int(falls[0]) + 1
+            raise InputError(
+                f"{what} spring.force[{j}] must not fall below force[{j - 1}]: a {what}'s force table must be "
+                f"non-decreasing, got {spring.force_values[j]:g} N after {spring.force_values[j - 1]:g} N"
+            )
+
+
+_DAMPING = Parameter("damping", "damping c", "N s/m", column=L.DAMPING)
+
+
+class _SpringLaw:
+    """What the three laws built on a spring law share: packing the spring, the tangent
+    of the spring at the law's argument, the model-file form. A unilateral law (contact,
+    strap) with a force table needs the force non-decreasing in its argument: it must
+    push (pull) harder the further it is closed."""
+
+    spring: SpringLaw
+    damping: float
+    KIND: ClassVar[int]
+    TYPE: ClassVar[str]
+    PARAMETERS: ClassVar[tuple[Parameter, ...]]
+    HAS_SPRING: ClassVar[bool] = True
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"type": self.TYPE, "spring": self.spring.to_dict(), **{p.name: getattr(self, p.name) for p in self.PARAMETERS}}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], path: str) -> Any:
+        if "spring" not in data:
+            raise InputError(f"{path}.spring is missing: give the spring law of this {cls.TYPE}")
+        spring = spring_from_dict(data["spring"], f"{path}.spring")
+        return cls(spring, *(p.read(data, path) for p in cls.PARAMETERS))  # type: ignore[call-arg]
+
+    def pack(self, ei_row: np.ndarray, ep_row: np.ndarray, tx: list[float], ty: list[float]) -> None:
+        ei_row[L.KIND] = self.KIND
+        for p in self.PARAMETERS:
+            if p.column is not None:
+                ep_row[p.column] = getattr(self, p.name)
+        self.spring.pack(ei_row, ep_row, tx, ty)
+
+    @classmethod
+    def argument(cls, d: np.ndarray, ep: np.ndarray) -> np.ndarray:
+        """The spring's argument [m] at deflection ``d`` (rows: runs)."""
+        return d
+
+    @classmethod
+    def packed_tangent(
+        cls, d: np.ndarray, ep: np.ndarray, spring: type, xs: np.ndarray, ys: np.ndarray, *, closed: bool, probe: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Tangent stiffness [N/m] and damping [N s/m] at deflection ``d`` (rows: runs).
+
+        A unilateral law counts as closed with ``closed`` (its spring's tangent at the
+        current penetration, at least 0); otherwise an open one drops out. ``probe``
+        shifts the argument at which the spring's tangent is taken."""
+        x = cls.argument(d, ep)
+        c = ep[:, L.DAMPING]
+        if cls.KIND == L.KIND_SPRING_DAMPER:
+            return spring.packed_tangent(x + probe, ep, xs, ys), c  # type: ignore[attr-defined]
+        on = np.full(x.shape, True) if closed else x > 0
+        k = np.where(on, spring.packed_tangent(np.maximum(x, 0.0) + probe, ep, xs, ys), 0.0)  # type: ignore[attr-defined]
+        return k, np.where(on, c, 0.0)
 
 
 @dataclass(frozen=True)
-class SpringDamper:
+class SpringDamper(_SpringLaw):
     """Bilateral spring and linear damper in parallel: ``spring(delta) + c * delta_dot``.
 
     A pure linear damper is ``SpringDamper(LinearSpring(0.0), c)``.
@@ -220,19 +455,20 @@ class SpringDamper:
     spring: SpringLaw
     damping: float = 0.0
 
+    KIND: ClassVar[int] = L.KIND_SPRING_DAMPER
+    TYPE: ClassVar[str] = "spring_damper"
+    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (_DAMPING,)
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "damping", finite("damping c [N s/m]", self.damping, minimum=0.0))
+        _check_parameters(self)
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
         return self.spring.force(delta) + self.damping * rate
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"type": "spring_damper", "spring": self.spring.to_dict(), "damping": self.damping}
-
 
 @dataclass(frozen=True)
-class Contact:
-    """Compression-only contact with gap ``gap`` [m].
+class Contact(_SpringLaw):
+    """Compression-only contact with gap ``gap`` [m] (model-file default 0).
 
     ``F = max(0, spring(delta - gap) + c * delta_dot)`` while ``delta > gap``, else 0:
     an open contact transmits no damping force and never pulls. ``gap`` is measured in
@@ -243,22 +479,30 @@ class Contact:
     damping: float = 0.0
     gap: float = 0.0
 
+    KIND: ClassVar[int] = L.KIND_CONTACT
+    TYPE: ClassVar[str] = "contact"
+    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
+        _DAMPING,
+        Parameter("gap", "gap", "m", minimum=None, column=L.OFFSET, default=0.0),
+    )
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "damping", finite("contact damping c [N s/m]", self.damping, minimum=0.0))
-        object.__setattr__(self, "gap", finite("contact gap [m]", self.gap))
+        _check_parameters(self)
+        _check_unilateral_table(self.spring, "contact")
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
         if delta <= self.gap:
             return 0.0
         return max(0.0, self.spring.force(delta - self.gap) + self.damping * rate)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"type": "contact", "spring": self.spring.to_dict(), "damping": self.damping, "gap": self.gap}
+    @classmethod
+    def argument(cls, d: np.ndarray, ep: np.ndarray) -> np.ndarray:
+        return d - ep[:, L.OFFSET]
 
 
 @dataclass(frozen=True)
-class Strap:
-    """Tension-only strap (e.g. a lap belt) with slack ``slack`` [m].
+class Strap(_SpringLaw):
+    """Tension-only strap (e.g. a lap belt) with slack ``slack`` [m] (model-file default 0).
 
     Extension is ``-delta``. ``F = min(0, -spring(-delta - slack) + c * delta_dot)``
     while ``-delta > slack``, else 0: a slack strap never pushes and has no damping.
@@ -268,17 +512,25 @@ class Strap:
     damping: float = 0.0
     slack: float = 0.0
 
+    KIND: ClassVar[int] = L.KIND_STRAP
+    TYPE: ClassVar[str] = "strap"
+    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
+        _DAMPING,
+        Parameter("slack", "slack", "m", minimum=None, column=L.OFFSET, default=0.0),
+    )
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "damping", finite("strap damping c [N s/m]", self.damping, minimum=0.0))
-        object.__setattr__(self, "slack", finite("strap slack [m]", self.slack))
+        _check_parameters(self)
+        _check_unilateral_table(self.spring, "strap")
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
         if -delta <= self.slack:
             return 0.0
         return min(0.0, -self.spring.force(-delta - self.slack) + self.damping * rate)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"type": "strap", "spring": self.spring.to_dict(), "damping": self.damping, "slack": self.slack}
+    @classmethod
+    def argument(cls, d: np.ndarray, ep: np.ndarray) -> np.ndarray:
+        return -d - ep[:, L.OFFSET]
 
 
 @dataclass(frozen=True)
@@ -290,7 +542,9 @@ class CrushAbsorber:
     crushes at that constant force and the set grows (absorbing ``crush_force * dp``
     [J]); it unloads elastically from the set; once the set reaches ``stroke`` [m] it
     bottoms and further compression stiffens with ``bottoming_stiffness`` [N/m].
-    An optional linear ``damping`` [N s/m] acts in parallel.
+    An optional linear ``damping`` [N s/m] acts in parallel; it defaults to 0 in Python,
+    and an absorber with no damping rings undamped on its elastic stiffness after the
+    load is gone (a model file must give it).
     """
 
     stiffness: float
@@ -299,14 +553,19 @@ class CrushAbsorber:
     bottoming_stiffness: float
     damping: float = 0.0
 
+    KIND: ClassVar[int] = L.KIND_ABSORBER
+    TYPE: ClassVar[str] = "crush_absorber"
+    HAS_SPRING: ClassVar[bool] = False
+    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
+        Parameter("stiffness", "elastic stiffness k_e", "N/m", strict=True, column=L.STIFFNESS, aliases=("k",)),
+        Parameter("crush_force", "crush force F_c", "N", strict=True, column=L.CRUSH_FORCE),
+        Parameter("stroke", "stroke s_max", "m", column=L.STROKE),
+        Parameter("bottoming_stiffness", "bottoming stiffness k_b", "N/m", column=L.BOTTOMING),
+        _DAMPING,
+    )
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "stiffness", finite("absorber stiffness [N/m]", self.stiffness, minimum=0.0, strict=True))
-        object.__setattr__(self, "crush_force", finite("absorber crush_force [N]", self.crush_force, minimum=0.0, strict=True))
-        object.__setattr__(self, "stroke", finite("absorber stroke [m]", self.stroke, minimum=0.0))
-        object.__setattr__(
-            self, "bottoming_stiffness", finite("absorber bottoming_stiffness [N/m]", self.bottoming_stiffness, minimum=0.0)
-        )
-        object.__setattr__(self, "damping", finite("absorber damping c [N s/m]", self.damping, minimum=0.0))
+        _check_parameters(self)
 
     def trial_set(self, delta: float, state: float) -> float:
         """Set [m] after the return map at deflection ``delta`` (may exceed ``stroke``)."""
@@ -324,34 +583,61 @@ class CrushAbsorber:
         """Permanent set [m] after a step that ends at deflection ``delta``."""
         return min(self.trial_set(delta, state), self.stroke)
 
+    @staticmethod
+    def packed_set(d: np.ndarray, ep: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """:meth:`update_state` on packed columns (rows: runs) [m]."""
+        return np.clip(np.maximum(state, d - ep[:, L.CRUSH_FORCE] / ep[:, L.STIFFNESS]), None, ep[:, L.STROKE])
+
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "type": "crush_absorber",
-            "stiffness": self.stiffness,
-            "crush_force": self.crush_force,
-            "stroke": self.stroke,
-            "bottoming_stiffness": self.bottoming_stiffness,
-            "damping": self.damping,
-        }
+        return {"type": self.TYPE, **{p.name: getattr(self, p.name) for p in self.PARAMETERS}}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], path: str) -> "CrushAbsorber":
+        return cls(*(p.read(data, path) for p in cls.PARAMETERS))
+
+    def pack(self, ei_row: np.ndarray, ep_row: np.ndarray, tx: list[float], ty: list[float]) -> None:
+        ei_row[L.KIND] = self.KIND
+        for p in self.PARAMETERS:
+            ep_row[p.column] = getattr(self, p.name)
+
+    @classmethod
+    def packed_tangent(
+        cls, d: np.ndarray, ep: np.ndarray, spring: type | None, xs: np.ndarray, ys: np.ndarray, *, closed: bool,
+        probe: float,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The elastic (unloading) stiffness [N/m] and the damping [N s/m]."""
+        return ep[:, L.STIFFNESS], ep[:, L.DAMPING]
 
 
 ElementLaw = Union[SpringDamper, Contact, Strap, CrushAbsorber]
+#: every element law, by its model-file name
+ELEMENT_LAWS: dict[str, type] = {cls.TYPE: cls for cls in (SpringDamper, Contact, Strap, CrushAbsorber)}
+#: the same by kernel code, and the spring laws by theirs
+LAW_BY_KIND: dict[int, type] = {cls.KIND: cls for cls in ELEMENT_LAWS.values()}  # type: ignore[attr-defined]
+SPRING_BY_CODE: dict[int, type] = {cls.CODE: cls for cls in SPRING_LAWS.values()}  # type: ignore[attr-defined]
 
 
-def law_from_dict(data: dict[str, Any]) -> ElementLaw:
-    """Inverse of ``to_dict`` for element laws."""
+def describe_law(law: ElementLaw) -> tuple[str, list[tuple[str, str, Any]]]:
+    """``(law name, [(label, unit, value), ...])`` of a law and its spring, from the
+    declarations (what ``sbhm models`` prints)."""
+    rows: list[tuple[str, str, Any]] = []
+    name = law.TYPE
+    spring = getattr(law, "spring", None)
+    if spring is not None:
+        name = f"{law.TYPE} / {spring.LAW}"
+        rows += [(p.label, p.unit, getattr(spring, p.name)) for p in spring.PARAMETERS]
+        if isinstance(spring, _Table):
+            rows += [("deflection", "m", list(spring.deflection)), (spring.ORDINATE, spring.ORDINATE_UNIT, list(spring.ordinates))]
+    rows += [(p.label, p.unit, getattr(law, p.name)) for p in law.PARAMETERS]
+    return name, rows
+
+
+def law_from_dict(data: dict[str, Any], path: str = "law") -> ElementLaw:
+    """Inverse of ``to_dict`` for element laws; ``path`` names the object in errors."""
     kind = data.get("type")
-    if kind == "spring_damper":
-        return SpringDamper(spring_from_dict(data["spring"]), data.get("damping", 0.0))
-    if kind == "contact":
-        return Contact(spring_from_dict(data["spring"]), data.get("damping", 0.0), data.get("gap", 0.0))
-    if kind == "strap":
-        return Strap(spring_from_dict(data["spring"]), data.get("damping", 0.0), data.get("slack", 0.0))
-    if kind == "crush_absorber":
-        return CrushAbsorber(
-            data["stiffness"], data["crush_force"], data["stroke"], data["bottoming_stiffness"], data.get("damping", 0.0)
-        )
-    raise InputError(f"unknown element type {kind!r}; expected spring_damper, contact, strap or crush_absorber")
+    if kind not in ELEMENT_LAWS:
+        raise InputError(f"{path}.type: unknown element type {kind!r}; expected {', '.join(ELEMENT_LAWS)}")
+    return ELEMENT_LAWS[kind].from_dict(data, path)  # type: ignore[no-any-return, attr-defined]
 
 
 @dataclass(frozen=True)
@@ -370,7 +656,7 @@ class Element:
         If true the element only acts from window time ``t = 0`` on, and is left out
         of the static equilibrium and of gravity settling. Attachments placed relative
         to the seated equilibrium (the cab roof at a measured headroom, a lap belt
-        snug at the seated position) use it.
+        snug at the seated position) use it. Model-file default: false.
     """
 
     name: str
@@ -391,11 +677,16 @@ class Element:
         return out
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "Element":
-        try:
-            after_settle = data.get("after_settle", False)
-            if not isinstance(after_settle, bool):
-                raise InputError(f"element {data['name']!r}: after_settle must be true or false, got {after_settle!r}")
-            return cls(data["name"], data["lower"], data["upper"], law_from_dict(data), after_settle)
-        except KeyError as missing:
-            raise InputError(f"element definition lacks the field {missing}") from None
+    def from_dict(cls, data: Any, path: str = "element") -> "Element":
+        """Inverse of :meth:`to_dict`; ``path`` (e.g. ``elements[2]``) names it in errors,
+        its law's fields as ``elements[2].law.<field>``."""
+        if not isinstance(data, dict):
+            raise InputError(f"{path} must be an object with name, lower, upper and type, got {data!r}")
+        for key in ("name", "lower", "upper"):
+            if not isinstance(data.get(key), str):
+                raise InputError(f"{path}.{key} must be a name (a string), got {data.get(key)!r}")
+        after_settle = data.get("after_settle", False)
+        if not isinstance(after_settle, bool):
+            raise InputError(f"{path}.after_settle must be true or false, got {after_settle!r}")
+        law = law_from_dict(data, f"{path}.law")
+        return cls(data["name"], data["lower"], data["upper"], law, after_settle)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sbhm.elements import Element
+from sbhm.elements import ELEMENT_LAWS, Element
 from sbhm.errors import InputError
 
 BASE = "base"
@@ -218,19 +218,65 @@ class Model:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "Model":
-        try:
-            return cls(
-                name=str(data["name"]),
-                nodes=tuple(Node(str(n["name"]), n["mass"]) for n in data["nodes"]),
-                elements=tuple(Element.from_dict(e) for e in data["elements"]),
-                sections=tuple(Section(k, tuple(v)) for k, v in data.get("sections", {}).items()),
-                description=str(data.get("description", "")),
-                citation=str(data.get("citation", "")),
-                roles=Roles.from_dict(data.get("roles", {})),
-            )
-        except (KeyError, TypeError, AttributeError, ValueError) as exc:
-            raise InputError(f"model definition is malformed: missing or wrong field {exc}") from None
+    def from_dict(cls, data: Any) -> "Model":
+        """Inverse of :meth:`to_dict`, strict: every physical field is required unless its
+        law documents a default, unknown keys are refused, and each message names the
+        field's path (``elements[2].law.spring.stiffness[3]``). The format is published
+        as a JSON Schema in ``docs/model.schema.json``."""
+        if not isinstance(data, dict):
+            raise InputError(f"a model file must hold one JSON object (name, nodes, elements, ...), got a {type(data).__name__}")
+        unknown = sorted(set(data) - _MODEL_KEYS)
+        if unknown:
+            raise InputError(f"{unknown[0]}: unknown model field; a model has {', '.join(sorted(_MODEL_KEYS))}")
+        for key in ("name", "nodes", "elements"):
+            if key not in data:
+                raise InputError(f"{key} is missing: a model needs a name, nodes and elements")
+        if not isinstance(data["name"], str) or not data["name"]:
+            raise InputError(f"name must be a non-empty string, got {data['name']!r}")
+        for key in ("nodes", "elements"):
+            if not isinstance(data[key], list):
+                raise InputError(f"{key} must be a list, got {type(data[key]).__name__}")
+        nodes = []
+        for i, n in enumerate(data["nodes"]):
+            if not isinstance(n, dict) or set(n) != {"name", "mass"}:
+                raise InputError(f"nodes[{i}] must be an object with exactly 'name' and 'mass' [kg], got {n!r}")
+            if not isinstance(n["name"], str) or not n["name"]:
+                raise InputError(f"nodes[{i}].name must be a non-empty string, got {n['name']!r}")
+            nodes.append(Node(n["name"], n["mass"]))
+        elements = []
+        for i, e in enumerate(data["elements"]):
+            path = f"elements[{i}]"
+            if isinstance(e, dict):
+                allowed = _element_keys(e)
+                extra = sorted(set(e) - allowed)
+                if extra:
+                    raise InputError(f"{path}.{extra[0]}: unknown field of a {e.get('type')} element; "
+                                     f"it has {', '.join(sorted(allowed))}")
+            elements.append(Element.from_dict(e, path))
+        sections_data = data.get("sections", {})
+        if not isinstance(sections_data, dict):
+            raise InputError("sections must be an object of section name -> list of element names")
+        sections = []
+        for name, members in sections_data.items():
+            if not isinstance(members, list) or not all(isinstance(m, str) for m in members):
+                raise InputError(f"sections.{name} must be a list of element names, got {members!r}")
+            if len(set(members)) != len(members):
+                raise InputError(f"sections.{name} lists an element twice: {members!r}")
+            sections.append(Section(name, tuple(members)))
+        for key in ("description", "citation"):
+            if not isinstance(data.get(key, ""), str):
+                raise InputError(f"{key} must be a string, got {data[key]!r}")
+        if "dof" in data and data["dof"] != len(nodes):
+            raise InputError(f"dof is {data['dof']!r} but the file lists {len(nodes)} nodes")
+        return cls(
+            name=data["name"],
+            nodes=tuple(nodes),
+            elements=tuple(elements),
+            sections=tuple(sections),
+            description=data.get("description", ""),
+            citation=data.get("citation", ""),
+            roles=Roles.from_dict(data.get("roles", {})),
+        )
 
     def save(self, path: str | Path) -> None:
         """Write the model as self-contained JSON (``sbhm.load_model`` reads it back)."""
@@ -248,6 +294,21 @@ class Model:
         except json.JSONDecodeError as exc:
             raise InputError(f"model file {p} is not valid JSON ({exc.msg} at line {exc.lineno})") from None
         return cls.from_dict(data)
+
+
+#: top-level keys of a model file (``provenance``: what calibration records; not read)
+_MODEL_KEYS = frozenset({"name", "description", "citation", "dof", "nodes", "elements", "sections", "roles", "provenance"})
+
+
+def _element_keys(data: dict[str, Any]) -> set[str]:
+    """The keys an element object of its ``type`` may hold (from the law's declaration)."""
+    keys = {"name", "lower", "upper", "type", "after_settle"}
+    law = ELEMENT_LAWS.get(data.get("type"))  # type: ignore[arg-type]
+    if law is not None:
+        keys |= {p.name for p in law.PARAMETERS}  # type: ignore[attr-defined]
+        if law.HAS_SPRING:  # type: ignore[attr-defined]
+            keys.add("spring")
+    return keys
 
 
 def _unique(names: list[str], what: str) -> None:

@@ -3,15 +3,19 @@
 ``model_variants(model, {"seat_base.k": ks, "head.mass": ms})`` builds the stacked
 arrays that :func:`sbhm.simulate_batch` runs, without a Python ``Model`` per run.
 
-Parameter names are ``<element>.<parameter>`` or ``<node>.mass``:
+Parameter names are ``<element>.<parameter>`` or ``<node>.mass``. The parameters an
+element offers are those its law declares with a packed column (``PARAMETERS`` in
+:mod:`sbhm.elements`), with the law's bounds:
 
 =========================  =======================================  =================
 parameter                  applies to                               unit
 =========================  =======================================  =================
-``k``                      linear springs (any law) and absorbers    N/m
+``k``                      linear springs (any law); an absorber's   N/m
+                           elastic ``stiffness`` (alias)
 ``damping``                every element                             N s/m
 ``gap``                    contacts                                  m
 ``slack``                  straps                                    m
+``stiffness``              crush absorbers (elastic)                 N/m
 ``crush_force``            crush absorbers                           N
 ``stroke``                 crush absorbers                           m
 ``bottoming_stiffness``    crush absorbers                           N/m
@@ -26,25 +30,30 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from sbhm.elements import CrushAbsorber, LinearSpring, TabulatedForce, TabulatedStiffness
+from sbhm.elements import ElementLaw, LinearSpring, Parameter, TabulatedForce, TabulatedStiffness
 from sbhm.errors import InputError
 from sbhm.model import Model, Node
-from sbhm.solvers import kernel as K
+from sbhm.solvers import layout as L
 from sbhm.solvers.packing import PackedModel, pack_model
 
-#: parameter -> (column of ep, allowed element kinds, minimum, strictly above minimum)
-_ELEMENT_PARAMETERS: dict[str, tuple[int, tuple[int, ...], float, bool]] = {
-    "k": (0, (K.KIND_SPRING_DAMPER, K.KIND_CONTACT, K.KIND_STRAP, K.KIND_ABSORBER), 0.0, False),
-    "damping": (1, (K.KIND_SPRING_DAMPER, K.KIND_CONTACT, K.KIND_STRAP, K.KIND_ABSORBER), 0.0, False),
-    "gap": (2, (K.KIND_CONTACT,), -np.inf, False),
-    "slack": (2, (K.KIND_STRAP,), -np.inf, False),
-    "crush_force": (4, (K.KIND_ABSORBER,), 0.0, True),
-    "stroke": (5, (K.KIND_ABSORBER,), 0.0, False),
-    "bottoming_stiffness": (6, (K.KIND_ABSORBER,), 0.0, False),
-}
+
+def variable_parameters(law: ElementLaw) -> dict[str, tuple[Parameter, Any]]:
+    """What ``law`` lets variants vary: name (and alias) -> (declaration, owner), the owner
+    being the law itself or its spring law. ``table_scale`` is handled apart."""
+    out: dict[str, tuple[Parameter, Any]] = {}
+    spring = getattr(law, "spring", None)
+    for owner in (law, spring):
+        if owner is None:
+            continue
+        for p in owner.PARAMETERS:
+            if p.column is not None:
+                for name in (p.name, *p.aliases):
+                    out[name] = (p, owner)
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,19 +91,18 @@ class ModelVariants:
         return model
 
 
-def _changed_law(law, param: str, value: float):  # type: ignore[no-untyped-def]
+def _changed_law(law: ElementLaw, param: str, value: float) -> ElementLaw:
     if param == "table_scale":
-        spring = law.spring
+        spring = law.spring  # type: ignore[union-attr]
         if isinstance(spring, TabulatedForce):
             spring = TabulatedForce(spring.deflection, tuple(value * y for y in spring.force_values))
         else:
             spring = TabulatedStiffness(spring.deflection, tuple(value * y for y in spring.stiffness))
-        return dataclasses.replace(law, spring=spring)
-    if isinstance(law, CrushAbsorber):
-        return dataclasses.replace(law, **{"stiffness" if param == "k" else param: value})
-    if param == "k":
-        return dataclasses.replace(law, spring=LinearSpring(value))
-    return dataclasses.replace(law, **{param: value})
+        return dataclasses.replace(law, spring=spring)  # type: ignore[type-var]
+    declared, owner = variable_parameters(law)[param]
+    if owner is law:
+        return dataclasses.replace(law, **{declared.name: value})  # type: ignore[type-var]
+    return dataclasses.replace(law, spring=LinearSpring(value))  # type: ignore[type-var]
 
 
 def model_variants(model: Model, parameters: Mapping[str, Sequence[float] | np.ndarray]) -> ModelVariants:
@@ -130,25 +138,26 @@ def model_variants(model: Model, parameters: Mapping[str, Sequence[float] | np.n
         if target not in packed.element_names:
             raise InputError(f"parameters: {name}: the model has no element or node {target!r}")
         e = packed.element_names.index(target)
-        kind, stype, off, n = (int(x) for x in packed.ei[e, 2:6])
+        law = model.elements[e].law
+        spring = getattr(law, "spring", None)
         if param == "table_scale":
-            if kind == K.KIND_ABSORBER or stype == K.SPRING_LINEAR:
+            if not isinstance(spring, (TabulatedForce, TabulatedStiffness)):
                 raise InputError(f"parameters: {name}: element {target!r} has no table")
             if np.any(values <= 0):
                 raise InputError(f"parameters: {name} must be > 0")
+            off, n = (int(x) for x in packed.ei[e, [L.TABLE_OFFSET, L.TABLE_LENGTH]])
             ty[:, off : off + n] *= values[:, None]
             continue
-        if param not in _ELEMENT_PARAMETERS:
-            known = ", ".join(list(_ELEMENT_PARAMETERS) + ["table_scale", "mass"])
-            raise InputError(f"parameters: {name}: unknown parameter {param!r}; use one of {known}")
-        col, kinds, minimum, strict = _ELEMENT_PARAMETERS[param]
-        if kind not in kinds or (param == "k" and kind != K.KIND_ABSORBER and stype != K.SPRING_LINEAR):
-            raise InputError(f"parameters: {name}: element {target!r} has no parameter {param!r}")
-        if np.any(values < minimum) or (strict and np.any(values <= minimum)):
-            raise InputError(f"parameters: {name} must be {'>' if strict else '>='} {minimum:g}")
-        if param == "k" and kind == K.KIND_ABSORBER and np.any(values <= 0):
-            raise InputError(f"parameters: {name} must be > 0 N/m")
-        ep[:, e, col] = values
+        offered = variable_parameters(law)
+        if param not in offered:
+            tables = ["table_scale"] if isinstance(spring, (TabulatedForce, TabulatedStiffness)) else []
+            known = ", ".join(sorted(offered) + tables)
+            raise InputError(f"parameters: {name}: element {target!r} ({law.TYPE}) has no parameter {param!r}; it has {known}")
+        declared, _ = offered[param]
+        low = declared.minimum
+        if low is not None and (np.any(values < low) or (declared.strict and np.any(values <= low))):
+            raise InputError(f"parameters: {name} must be {'>' if declared.strict else '>='} {low:g} {declared.unit}")
+        ep[:, e, declared.column] = values
     return ModelVariants(model, columns, packed, minv, ep, ty)
 
 

@@ -3,8 +3,8 @@
 The model arrives packed into plain arrays (:mod:`sbhm.solvers.packing`):
 
 * ``minv[i]``: inverse mass [1/kg] of node ``i``; node 0 is the driven base (``minv = 0``).
-* ``ei[e] = (lower, upper, kind, spring_type, table_offset, table_length)``.
-* ``ep[e] = (k, c, gap_or_slack, t_on, crush_force, stroke, bottoming_k)``.
+* ``ei[e]`` and ``ep[e]``: integer and float columns of element ``e``, by the names of
+  :mod:`sbhm.solvers.layout`.
 * ``tx, ty``: all lookup tables, concatenated.
 * ``S[s, e]``: section membership (section force = ``S @ F``).
 * excitation: ``exc_code`` (0 piecewise-linear acceleration, 1 half-sine, 2 sine),
@@ -25,24 +25,36 @@ import math
 import numpy as np
 from numba import njit, prange
 
-G = 9.80665  # standard gravity [m/s^2]
+from sbhm.model import GRAVITY
+from sbhm.solvers.layout import (
+    BOTTOMING,
+    CRUSH_FORCE,
+    DAMPING,
+    EXC_HALF_SINE,
+    EXC_PIECEWISE,
+    EXC_SINE,
+    KIND,
+    KIND_ABSORBER,
+    KIND_CONTACT,
+    KIND_SPRING_DAMPER,
+    KIND_STRAP,
+    LOWER,
+    OFFSET,
+    SPRING,
+    SPRING_FORCE_TABLE,
+    SPRING_LINEAR,
+    SPRING_STIFFNESS_TABLE,
+    STATUS_DIVERGED,
+    STATUS_OK,
+    STIFFNESS,
+    STROKE,
+    T_ON,
+    TABLE_LENGTH,
+    TABLE_OFFSET,
+    UPPER,
+)
 
-KIND_SPRING_DAMPER = 0
-KIND_CONTACT = 1
-KIND_STRAP = 2
-KIND_ABSORBER = 3
-
-SPRING_LINEAR = 0
-SPRING_FORCE_TABLE = 1
-SPRING_STIFFNESS_TABLE = 2
-
-EXC_PIECEWISE = 0
-EXC_HALF_SINE = 1
-EXC_SINE = 2
-
-STATUS_OK = 0
-STATUS_DIVERGED = 1
-
+G = GRAVITY  # standard gravity [m/s^2]
 
 # --------------------------------------------------------------------------- laws
 
@@ -51,10 +63,10 @@ STATUS_DIVERGED = 1
 def _update_sets(t, u, ei, ep, pset):
     """Advance the permanent set of every crush absorber to the current deflection."""
     for e in range(ei.shape[0]):
-        if ei[e, 2] == KIND_ABSORBER and t >= ep[e, 3]:
-            p = u[ei[e, 0]] - u[ei[e, 1]] - ep[e, 4] / ep[e, 0]
+        if ei[e, KIND] == KIND_ABSORBER and t >= ep[e, T_ON]:
+            p = u[ei[e, LOWER]] - u[ei[e, UPPER]] - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
             if p > pset[e]:
-                pset[e] = p if p < ep[e, 5] else ep[e, 5]
+                pset[e] = p if p < ep[e, STROKE] else ep[e, STROKE]
 
 
 # --------------------------------------------------------------------------- excitation
@@ -150,42 +162,42 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
     for i in range(1, nn):
         acc[i] = -G
     for e in range(ei.shape[0]):
-        lo = ei[e, 0]
-        up = ei[e, 1]
+        lo = ei[e, LOWER]
+        up = ei[e, UPPER]
         d = u[lo] - u[up]
         r = v[lo] - v[up]
         delta[e] = d
         rate[e] = r
         f = 0.0
-        if t >= ep[e, 3]:
-            kind = ei[e, 2]
-            k = ep[e, 0]
-            c = ep[e, 1]
+        if t >= ep[e, T_ON]:
+            kind = ei[e, KIND]
+            k = ep[e, STIFFNESS]
+            c = ep[e, DAMPING]
             if kind == KIND_ABSORBER:
-                fc = ep[e, 4]
-                stroke = ep[e, 5]
+                fc = ep[e, CRUSH_FORCE]
+                stroke = ep[e, STROKE]
                 p = d - fc / k
                 if p < pset[e]:
                     p = pset[e]
                 if p <= stroke:
                     f = k * (d - p) + c * r
                 else:
-                    f = fc + ep[e, 6] * (p - stroke) + c * r
+                    f = fc + ep[e, BOTTOMING] * (p - stroke) + c * r
             else:
                 # argument of the spring law for each kind
                 if kind == KIND_SPRING_DAMPER:
                     x = d
                 elif kind == KIND_CONTACT:
-                    x = d - ep[e, 2]
+                    x = d - ep[e, OFFSET]
                 else:
-                    x = -d - ep[e, 2]
+                    x = -d - ep[e, OFFSET]
                 if kind == KIND_SPRING_DAMPER or x > 0.0:
-                    stype = ei[e, 3]
+                    stype = ei[e, SPRING]
                     if stype == SPRING_LINEAR:
                         fs = k * x
                     else:
-                        off = ei[e, 4]
-                        n = ei[e, 5]
+                        off = ei[e, TABLE_OFFSET]
+                        n = ei[e, TABLE_LENGTH]
                         if x <= tx[off]:
                             j = off
                         elif x >= tx[off + n - 1]:
@@ -228,8 +240,8 @@ def element_force(delta, rate, pset, t, ei_row, ep_row, tx, ty):
     ``rate`` [m/s], permanent set ``pset`` [m] and time ``t`` [s], evaluated by :func:`rhs`
     on a two-node system (the entry point that tests compare with :mod:`sbhm.elements`)."""
     ei1 = ei_row.copy().reshape(1, ei_row.shape[0])
-    ei1[0, 0] = 0
-    ei1[0, 1] = 1
+    ei1[0, LOWER] = 0
+    ei1[0, UPPER] = 1
     ep1 = ep_row.copy().reshape(1, ep_row.shape[0])
     u = np.array([delta, 0.0])
     v = np.array([rate, 0.0])
@@ -445,7 +457,7 @@ def _record(rec, row, u, v, acc, delta, chan):
 @njit(cache=True, error_model="numpy")
 def _has_absorber(ei):
     for e in range(ei.shape[0]):
-        if ei[e, 2] == KIND_ABSORBER:
+        if ei[e, KIND] == KIND_ABSORBER:
             return True
     return False
 
@@ -660,16 +672,16 @@ _E = np.array(
 def _switch_values(u, ei, ep, pset, t, sw):
     """Switching functions whose sign change marks a law changing branch."""
     for e in range(ei.shape[0]):
-        kind = ei[e, 2]
-        d = u[ei[e, 0]] - u[ei[e, 1]]
-        if t < ep[e, 3] or kind == KIND_SPRING_DAMPER:
+        kind = ei[e, KIND]
+        d = u[ei[e, LOWER]] - u[ei[e, UPPER]]
+        if t < ep[e, T_ON] or kind == KIND_SPRING_DAMPER:
             sw[e] = 1.0
         elif kind == KIND_CONTACT:
-            sw[e] = d - ep[e, 2]
+            sw[e] = d - ep[e, OFFSET]
         elif kind == KIND_STRAP:
-            sw[e] = -d - ep[e, 2]
+            sw[e] = -d - ep[e, OFFSET]
         else:
-            sw[e] = d - pset[e] - ep[e, 4] / ep[e, 0]
+            sw[e] = d - pset[e] - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
 
 
 @njit(cache=True, error_model="numpy")
@@ -930,8 +942,8 @@ def run_adaptive(
             # deflection range: the step end, and between the ends the extremes of the
             # Hermite interpolant of each element's deflection (state values, not stages)
             for e in range(ne):
-                d_new[e] = u[ei[e, 0]] - u[ei[e, 1]]
-                r_new[e] = v[ei[e, 0]] - v[ei[e, 1]]
+                d_new[e] = u[ei[e, LOWER]] - u[ei[e, UPPER]]
+                r_new[e] = v[ei[e, LOWER]] - v[ei[e, UPPER]]
             if t_old >= 0.0:
                 _track_deflection_between(d_old, r_old, d_new, r_new, t - t_old, drange)
             _track_deflection(d_new, drange)

@@ -1,6 +1,7 @@
 """Tangent stiffness and damping matrices from packed arrays, for one run or many.
 
-The one implementation of linearisation (docs/physics.md §2 laws, differentiated exactly):
+The one implementation of linearisation (docs/physics.md §2 laws, differentiated exactly by
+each law's ``packed_tangent`` declaration):
 :func:`sbhm.solvers.static.tangent_matrices` uses it for one model, and
 :func:`sbhm.simulate_batch` for many parameter variants at once (rows = runs).
 """
@@ -9,22 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sbhm.solvers import kernel as K
-
-
-def _spring_tangent(x: np.ndarray, stype: int, k: np.ndarray, tx: np.ndarray, ty: np.ndarray, off: int, n: int) -> np.ndarray:
-    """dF/dx [N/m] of a spring law at ``x`` (rows: runs); the table segment is chosen as
-    the kernel's lookup does (right segment at a knot, end segments extrapolated)."""
-    if stype == K.SPRING_LINEAR:
-        return k
-    xs = tx[off : off + n]
-    j = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, n - 2)
-    rows = np.arange(x.shape[0])
-    y0 = ty[rows, off + j]
-    slope = (ty[rows, off + j + 1] - y0) / (xs[j + 1] - xs[j])
-    if stype == K.SPRING_FORCE_TABLE:
-        return slope
-    return y0 + slope * (x - xs[j]) + slope * x  # d/dx [k(x) x] = k(x) + k'(x) x
+from sbhm.elements import LAW_BY_KIND, SPRING_BY_CODE
+from sbhm.solvers import layout as L
 
 
 def packed_tangents(
@@ -40,30 +27,26 @@ def packed_tangents(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Tangent stiffness ``K`` [N/m] and damping ``C`` [N s/m] of the free nodes.
 
-    ``ep`` (runs, elements, 7), ``ty`` (runs, table points) and ``u`` (runs, nodes) are
-    per run; ``ei`` and ``tx`` are shared. With ``closed`` every contact and strap counts
-    as closed (its spring's tangent at the current penetration, at least 0); otherwise
-    open ones drop out. ``probe`` shifts the deflection at which tangents are taken.
-    Returns arrays of shape (runs, free nodes, free nodes).
+    ``ep`` (runs, elements, columns), ``ty`` (runs, table points) and ``u`` (runs, nodes)
+    are per run; ``ei`` and ``tx`` are shared. Each element's tangent comes from its law's
+    ``packed_tangent`` declaration (:mod:`sbhm.elements`): with ``closed`` every contact
+    and strap counts as closed (its spring's tangent at the current penetration, at least
+    0); otherwise open ones drop out. ``probe`` shifts the argument at which spring
+    tangents are taken. Returns arrays of shape (runs, free nodes, free nodes).
     """
     runs, nn = u.shape
     Kf = np.zeros((runs, nn, nn))
     Cf = np.zeros((runs, nn, nn))
     for e in range(ei.shape[0]):
-        lo, up, kind, stype, off, n = (int(v) for v in ei[e])
-        if ep[0, e, 3] >= 0.0 and not include_attachments:  # acts only after settling
+        lo, up, kind, stype, off, n = (int(ei[e, c]) for c in (L.LOWER, L.UPPER, L.KIND, L.SPRING, L.TABLE_OFFSET,
+                                                                L.TABLE_LENGTH))
+        if ep[0, e, L.T_ON] >= 0.0 and not include_attachments:  # acts only after settling
             continue
-        d = u[:, lo] - u[:, up]
-        k_lin, c = ep[:, e, 0], ep[:, e, 1]
-        if kind == K.KIND_ABSORBER:
-            k = k_lin
-        elif kind == K.KIND_SPRING_DAMPER:
-            k = _spring_tangent(d + probe, stype, k_lin, tx, ty, off, n)
-        else:
-            x = d - ep[:, e, 2] if kind == K.KIND_CONTACT else -d - ep[:, e, 2]
-            on = np.full(runs, True) if closed else x > 0
-            k = np.where(on, _spring_tangent(np.maximum(x, 0.0) + probe, stype, k_lin, tx, ty, off, n), 0.0)
-            c = np.where(on, c, 0.0)
+        law = LAW_BY_KIND[kind]
+        spring = None if kind == L.KIND_ABSORBER else SPRING_BY_CODE[stype]
+        k, c = law.packed_tangent(  # type: ignore[attr-defined]
+            u[:, lo] - u[:, up], ep[:, e], spring, tx[off : off + n], ty[:, off : off + n], closed=closed, probe=probe
+        )
         for mat, val in ((Kf, k), (Cf, c)):
             mat[:, lo, lo] += val
             mat[:, up, up] += val

@@ -10,6 +10,8 @@ import numpy as np
 from sbhm.elements import CrushAbsorber
 from sbhm.errors import InputError
 from sbhm.model import GRAVITY, Model
+from sbhm.solvers import layout as L
+from sbhm.solvers.packing import PackedModel, pack_model
 
 
 @dataclass(frozen=True)
@@ -35,7 +37,7 @@ def _residual(model: Model, u_free: np.ndarray, index: dict[str, int]) -> np.nda
     return r
 
 
-def static_equilibrium(model: Model) -> Equilibrium:
+def static_equilibrium(model: Model, packed: PackedModel | None = None) -> Equilibrium:
     """Solve the nonlinear static equations (elements attached ``after_settle`` excluded).
 
     The linear tangent solve at the unstressed state is the start; the compiled Newton
@@ -43,20 +45,20 @@ def static_equilibrium(model: Model) -> Equilibrium:
     Powell's hybrid method (``scipy.optimize.root``) from several starts is the fallback
     when Newton does not converge; the residual is checked against the weight of the
     model. Raises :class:`InputError` if no equilibrium exists (e.g. a contact that can
-    only open under gravity).
+    only open under gravity). ``packed`` is the model's :func:`pack_model` when the caller
+    has it (a run packs its model once).
     """
     from sbhm.solvers import kernel as K
-    from sbhm.solvers.packing import pack_model
 
     index = {name: i for i, name in enumerate(model.node_names)}
     n = model.dof
     weight = model.total_mass * GRAVITY
-    Kt, _ = tangent_matrices(model, np.zeros(n + 1), include_attachments=False, probe=1e-6)
+    p = packed if packed is not None else pack_model(model)
+    Kt, _ = tangent_matrices(model, np.zeros(n + 1), include_attachments=False, probe=1e-6, packed=p)
     try:
         guess = np.linalg.solve(Kt, -np.array([nd.mass * GRAVITY for nd in model.nodes]))
     except np.linalg.LinAlgError:
         guess = np.zeros(n)
-    p = pack_model(model)
     u_newton, converged = K.static_newton(np.concatenate([[0.0], guess]), p.minv, p.ei, p.ep, p.tx, p.ty, 1e-12 * weight, 50)
     best = None
     if converged:
@@ -77,15 +79,29 @@ def static_equilibrium(model: Model) -> Equilibrium:
             f"(residual {best[1]:.3g} N); check that every mass is supported"
         )
     u = np.concatenate([[0.0], best[0]])
-    pset = np.zeros(len(model.elements))
-    for e, el in enumerate(model.elements):
-        if isinstance(el.law, CrushAbsorber) and not el.after_settle:
-            pset[e] = el.law.update_state(u[index[el.lower]] - u[index[el.upper]], 0.0)
-    return Equilibrium(u, pset)
+    return Equilibrium(u, initial_sets(p.ei, p.ep[None], u[None])[0])
+
+
+def initial_sets(ei: np.ndarray, ep: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Permanent sets [m] of the crush absorbers that act at rest, at the static state
+    ``u`` (rows: runs; ``ep`` (runs, elements, columns)), by the absorber's own return
+    map (:meth:`sbhm.elements.CrushAbsorber.packed_set`); 0 for every other element."""
+    runs = u.shape[0]
+    pset = np.zeros((runs, ei.shape[0]))
+    for e in np.flatnonzero((ei[:, L.KIND] == L.KIND_ABSORBER) & (ep[0, :, L.T_ON] < 0)):
+        d = u[:, ei[e, L.LOWER]] - u[:, ei[e, L.UPPER]]
+        pset[:, e] = CrushAbsorber.packed_set(d, ep[:, e], np.zeros(runs))
+    return pset
 
 
 def tangent_matrices(
-    model: Model, u: np.ndarray, *, include_attachments: bool = True, probe: float = 0.0, closed: bool = True
+    model: Model,
+    u: np.ndarray,
+    *,
+    include_attachments: bool = True,
+    probe: float = 0.0,
+    closed: bool = True,
+    packed: PackedModel | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Tangent stiffness ``K`` [N/m] and damping ``C`` [N s/m] of the free nodes at ``u``
     (all nodes, base first).
@@ -93,12 +109,12 @@ def tangent_matrices(
     With ``closed`` every contact and strap counts as closed (its spring's tangent at the
     current penetration, at least 0); otherwise open ones drop out. ``probe`` shifts the
     deflection at which tangents are taken (a compression probe helps unilateral laws
-    at the unstressed state). See :func:`sbhm.solvers.linear.packed_tangents`.
+    at the unstressed state). See :func:`sbhm.solvers.linear.packed_tangents`; ``packed``
+    as in :func:`static_equilibrium`.
     """
     from sbhm.solvers.linear import packed_tangents
-    from sbhm.solvers.packing import pack_model
 
-    p = pack_model(model)
+    p = packed if packed is not None else pack_model(model)
     K, C = packed_tangents(
         p.ei, p.ep[None], p.tx, p.ty[None], np.asarray(u, dtype=float)[None],
         include_attachments=include_attachments, probe=probe, closed=closed,
@@ -106,10 +122,10 @@ def tangent_matrices(
     return K[0], C[0]
 
 
-def state_matrix(model: Model, u: np.ndarray, **kwargs: bool) -> np.ndarray:
+def state_matrix(model: Model, u: np.ndarray, *, packed: PackedModel | None = None, **kwargs: bool) -> np.ndarray:
     """First-order system matrix ``[[0, I], [-M^-1 K, -M^-1 C]]`` [1/s] at ``u``."""
     from sbhm.solvers.linear import state_matrices
-    from sbhm.solvers.packing import pack_model
 
-    K, C = tangent_matrices(model, u, **kwargs)
-    return state_matrices(pack_model(model).minv[None], K[None], C[None])[0]
+    p = packed if packed is not None else pack_model(model)
+    K, C = tangent_matrices(model, u, packed=p, **kwargs)
+    return state_matrices(p.minv[None], K[None], C[None])[0]
