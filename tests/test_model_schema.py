@@ -3,8 +3,9 @@
 Every model sbhm writes (``Model.to_dict()``, ``Model.save``, a calibrated model with its
 provenance) validates against the schema, and hand-made documents that break the format
 (a missing field, a negative mass, an unknown law) are refused by it. The schema describes
-the *strict* format: a few documents it refuses are still read by ``Model.from_dict``
-today (``STRICTER_THAN_LOADER``); the rest are refused by both.
+the *strict* format, and ``Model.from_dict`` refuses every document the schema refuses
+(issue 11: a missing damping, gap or slack, a negative stiffness knot, unknown or misspelt
+keys, empty names, a repeated section member and a numeric element name were read before).
 """
 
 from __future__ import annotations
@@ -249,10 +250,10 @@ REFUSED_BY_BOTH: dict[str, tuple[Callable[[], Doc], Expect]] = {
     "top-level list": (lambda: [_br()], ("$", "type", None)),
 }
 
-#: refused by the strict schema, but read by Model.from_dict today (see the module doc):
-#: a missing damping, gap or slack silently becomes 0; a negative stiffness knot, unknown
-#: keys (a misspelt field is ignored), empty names, a repeated section member and a
-#: numeric element name are accepted as they are
+#: refused by the strict schema, and by Model.from_dict since issue 11 (before, a missing
+#: damping, gap or slack silently became 0; a negative stiffness knot, unknown keys (a
+#: misspelt field was ignored), empty names, a repeated section member and a numeric
+#: element name were accepted as they were)
 STRICTER_THAN_LOADER: dict[str, tuple[Callable[[], Doc], Expect]] = {
     "missing damping": (_mutate(_br, _drop(("elements", 0, "damping"))), ("$.elements[0]", "required", "damping")),
     "missing absorber damping": (
@@ -302,9 +303,28 @@ def test_schema_and_loader_refuse(validator: Draft202012Validator, case: str) ->
 
 
 @pytest.mark.parametrize("case", list(STRICTER_THAN_LOADER))
-def test_schema_refuses_what_the_strict_format_forbids(validator: Draft202012Validator, case: str) -> None:
+def test_schema_and_strict_loader_refuse_what_the_strict_format_forbids(validator: Draft202012Validator, case: str) -> None:
     build, expected = STRICTER_THAN_LOADER[case]
     assert_refused(validator, build(), expected)
+    with pytest.raises(InputError):
+        Model.from_dict(build())
+
+
+@pytest.mark.parametrize(
+    "case, message",
+    [
+        ("missing damping", r"^elements\[0\]\.law\.damping is missing: give the damping c \[N s/m\]$"),
+        ("negative stiffness knot", r"^elements\[2\]\.law\.spring\.stiffness\[3\] must be >= 0, got -200000$"),
+        ("misspelt field", r"^elements\[0\]\.dampng: unknown field of a spring_damper element"),
+        ("unknown spring key", r"^elements\[0\]\.law\.spring\.k2: unknown field of a linear spring"),
+        ("top-level list", r"^a model file must hold one JSON object"),
+        ("missing contact gap", r"^elements\[1\]\.law\.gap is missing"),
+    ],
+)
+def test_loader_messages_name_the_field_path(case: str, message: str) -> None:
+    cases = {**REFUSED_BY_BOTH, **STRICTER_THAN_LOADER}
+    with pytest.raises(InputError, match=message):
+        Model.from_dict(cases[case][0]())
 
 
 def test_mutations_change_only_what_they_name(validator: Draft202012Validator) -> None:

@@ -468,7 +468,7 @@ class SpringDamper(_SpringLaw):
 
 @dataclass(frozen=True)
 class Contact(_SpringLaw):
-    """Compression-only contact with gap ``gap`` [m] (model-file default 0).
+    """Compression-only contact with gap ``gap`` [m].
 
     ``F = max(0, spring(delta - gap) + c * delta_dot)`` while ``delta > gap``, else 0:
     an open contact transmits no damping force and never pulls. ``gap`` is measured in
@@ -483,7 +483,7 @@ class Contact(_SpringLaw):
     TYPE: ClassVar[str] = "contact"
     PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
         _DAMPING,
-        Parameter("gap", "gap", "m", minimum=None, column=L.OFFSET, default=0.0),
+        Parameter("gap", "gap", "m", minimum=None, column=L.OFFSET),
     )
 
     def __post_init__(self) -> None:
@@ -502,7 +502,7 @@ class Contact(_SpringLaw):
 
 @dataclass(frozen=True)
 class Strap(_SpringLaw):
-    """Tension-only strap (e.g. a lap belt) with slack ``slack`` [m] (model-file default 0).
+    """Tension-only strap (e.g. a lap belt) with slack ``slack`` [m].
 
     Extension is ``-delta``. ``F = min(0, -spring(-delta - slack) + c * delta_dot)``
     while ``-delta > slack``, else 0: a slack strap never pushes and has no damping.
@@ -516,7 +516,7 @@ class Strap(_SpringLaw):
     TYPE: ClassVar[str] = "strap"
     PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
         _DAMPING,
-        Parameter("slack", "slack", "m", minimum=None, column=L.OFFSET, default=0.0),
+        Parameter("slack", "slack", "m", minimum=None, column=L.OFFSET),
     )
 
     def __post_init__(self) -> None:
