@@ -1,7 +1,7 @@
 /*
  * sbhm_loop.c -- a plain C baseline of one SBHM "paper run" (benchmarks/run.py).
  *
- * The same equations as sbhm's compiled Euler kernel (src/sbhm/solvers/kernel.py,
+ * The same equations as sbhm's compiled Euler kernel (src/sbhm/solvers/kernel/,
  * docs/physics.md): nodes with inverse masses (node 0 the driven base), elements
  * lower -> upper with a tabulated stiffness k(delta) (linear interpolation, linear
  * extrapolation beyond both ends; force k(delta)*delta) and a linear damper, either

@@ -15,9 +15,9 @@ Which law uses which column is declared with the law (``PARAMETERS`` of each cla
 :mod:`sbhm.elements`); packing, linearisation and parameter variants read those
 declarations. The compiled kernel (:mod:`sbhm.solvers.kernel`) reads these names.
 
-numba's on-disk cache does not notice a change of these values (it watches the kernel's
-own file only): after editing a number here, touch ``kernel.py`` or delete its
-``__pycache__`` (a fresh install always compiles anew).
+numba's on-disk cache does not notice a change of these values by itself (it watches
+each function's own file); :mod:`sbhm.solvers.kernel` hashes this file with its own
+sources and drops its cache when any of them changed.
 """
 
 from __future__ import annotations

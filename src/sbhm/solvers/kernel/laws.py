@@ -1,0 +1,163 @@
+"""The element laws in compiled form: the right-hand side (element forces and node
+accelerations), the absorbers' permanent sets and the adaptive solver's switching
+functions (docs/physics.md §2; the laws' declarations are in :mod:`sbhm.elements`)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from sbhm.model import GRAVITY as G
+from sbhm.solvers.layout import (
+    BOTTOMING,
+    CRUSH_FORCE,
+    DAMPING,
+    KIND,
+    KIND_ABSORBER,
+    KIND_CONTACT,
+    KIND_SPRING_DAMPER,
+    KIND_STRAP,
+    LOWER,
+    OFFSET,
+    SPRING,
+    SPRING_FORCE_TABLE,
+    SPRING_LINEAR,
+    STIFFNESS,
+    STROKE,
+    T_ON,
+    TABLE_LENGTH,
+    TABLE_OFFSET,
+    UPPER,
+)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def update_sets(t, u, ei, ep, pset):
+    """Advance the permanent set of every crush absorber to the current deflection."""
+    for e in range(ei.shape[0]):
+        if ei[e, KIND] == KIND_ABSORBER and t >= ep[e, T_ON]:
+            p = u[ei[e, LOWER]] - u[ei[e, UPPER]] - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
+            if p > pset[e]:
+                pset[e] = p if p < ep[e, STROKE] else ep[e, STROKE]
+
+
+# --------------------------------------------------------------------------- right-hand side
+
+
+def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
+    """Element deflections, rates, forces and node accelerations at time ``t``.
+
+    ``u, v`` hold all nodes, base (index 0) included and already set; ``acc[0]`` is
+    left for the caller (the base acceleration). The element laws are written out in
+    this loop on purpose: a call per element costs numba several times the law itself.
+    Laws (docs/physics.md §2, mirrored by :mod:`sbhm.elements`):
+    spring-damper ``spring(d) + c r``; contact ``max(0, spring(d - gap) + c r)`` while
+    ``d > gap``; strap ``min(0, -spring(-d - slack) + c r)`` while ``-d > slack``;
+    crush absorber by a return map on its permanent set.
+    """
+    nn = u.shape[0]
+    for i in range(1, nn):
+        acc[i] = -G
+    for e in range(ei.shape[0]):
+        lo = ei[e, LOWER]
+        up = ei[e, UPPER]
+        d = u[lo] - u[up]
+        r = v[lo] - v[up]
+        delta[e] = d
+        rate[e] = r
+        f = 0.0
+        if t >= ep[e, T_ON]:
+            kind = ei[e, KIND]
+            k = ep[e, STIFFNESS]
+            c = ep[e, DAMPING]
+            if kind == KIND_ABSORBER:
+                fc = ep[e, CRUSH_FORCE]
+                stroke = ep[e, STROKE]
+                p = d - fc / k
+                if p < pset[e]:
+                    p = pset[e]
+                if p <= stroke:
+                    f = k * (d - p) + c * r
+                else:
+                    f = fc + ep[e, BOTTOMING] * (p - stroke) + c * r
+            else:
+                # argument of the spring law for each kind
+                if kind == KIND_SPRING_DAMPER:
+                    x = d
+                elif kind == KIND_CONTACT:
+                    x = d - ep[e, OFFSET]
+                else:
+                    x = -d - ep[e, OFFSET]
+                if kind == KIND_SPRING_DAMPER or x > 0.0:
+                    stype = ei[e, SPRING]
+                    if stype == SPRING_LINEAR:
+                        fs = k * x
+                    else:
+                        off = ei[e, TABLE_OFFSET]
+                        n = ei[e, TABLE_LENGTH]
+                        if x <= tx[off]:
+                            j = off
+                        elif x >= tx[off + n - 1]:
+                            j = off + n - 2
+                        else:
+                            lo_ = off
+                            hi_ = off + n - 1
+                            while hi_ - lo_ > 1:
+                                mid = (lo_ + hi_) // 2
+                                if tx[mid] <= x:
+                                    lo_ = mid
+                                else:
+                                    hi_ = mid
+                            j = lo_
+                        y = ty[j] + (ty[j + 1] - ty[j]) / (tx[j + 1] - tx[j]) * (x - tx[j])
+                        fs = y if stype == SPRING_FORCE_TABLE else y * x
+                    if kind == KIND_SPRING_DAMPER:
+                        f = fs + c * r
+                    elif kind == KIND_CONTACT:
+                        f = fs + c * r
+                        if f < 0.0:
+                            f = 0.0
+                    else:
+                        f = -fs + c * r
+                        if f > 0.0:
+                            f = 0.0
+        force[e] = f
+        acc[up] += f * minv[up]
+        acc[lo] -= f * minv[lo]
+
+
+rhs = njit(cache=True, error_model="numpy")(_rhs)
+# the same function inlined into the caller's numba IR (the Euler loop, see there)
+rhs_inlined = njit(inline="always", error_model="numpy")(_rhs)
+
+
+@njit(cache=True, error_model="numpy")
+def element_force(delta, rate, pset, t, ei_row, ep_row, tx, ty):
+    """Force [N] (compression positive) of one element at deflection ``delta`` [m], rate
+    ``rate`` [m/s], permanent set ``pset`` [m] and time ``t`` [s], evaluated by :func:`rhs`
+    on a two-node system (the entry point that tests compare with :mod:`sbhm.elements`)."""
+    ei1 = ei_row.copy().reshape(1, ei_row.shape[0])
+    ei1[0, LOWER] = 0
+    ei1[0, UPPER] = 1
+    ep1 = ep_row.copy().reshape(1, ep_row.shape[0])
+    u = np.array([delta, 0.0])
+    v = np.array([rate, 0.0])
+    out = np.zeros(1)
+    rhs(t, u, v, np.array([pset]), np.zeros(2), ei1, ep1, tx, ty, np.zeros(1), np.zeros(1), out, np.zeros(2))
+    return out[0]
+
+
+@njit(cache=True, error_model="numpy")
+def switch_values(u, ei, ep, pset, t, sw):
+    """Switching functions whose sign change marks a law changing branch."""
+    for e in range(ei.shape[0]):
+        kind = ei[e, KIND]
+        d = u[ei[e, LOWER]] - u[ei[e, UPPER]]
+        if t < ep[e, T_ON] or kind == KIND_SPRING_DAMPER:
+            sw[e] = 1.0
+        elif kind == KIND_CONTACT:
+            sw[e] = d - ep[e, OFFSET]
+        elif kind == KIND_STRAP:
+            sw[e] = -d - ep[e, OFFSET]
+        else:
+            sw[e] = d - pset[e] - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
