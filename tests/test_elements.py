@@ -466,3 +466,22 @@ def test_belt_slack_end_to_end():
     taut = (rise > slack + 1e-3) & (vrel > 0)
     assert taut.sum() > 10
     assert np.all(-belt[taut] >= 1.0e5 * (rise[taut] - slack) * (1 - 1e-6))
+
+
+def test_kernel_cache_is_dropped_when_any_kernel_source_changes(tmp_path):
+    # numba watches each function's own file; the kernel package drops its whole cache
+    # when any of its sources changes, so an inlined helper is never stale
+    from sbhm.solvers.kernel import _invalidate_stale_cache
+
+    a, b = tmp_path / "laws.py", tmp_path / "fixed.py"
+    a.write_text("x = 1\n")
+    b.write_text("y = 2\n")
+    cache = tmp_path / "__pycache__"
+    _invalidate_stale_cache(tmp_path, [a, b])  # first call: writes the stamp
+    (cache / "fixed.run_euler-1.py311.nbi").write_text("index")
+    (cache / "fixed.run_euler-1.py311.1.nbc").write_text("code")
+    _invalidate_stale_cache(tmp_path, [a, b])  # nothing changed: the cache stays
+    assert len(list(cache.glob("*.nb?"))) == 2
+    a.write_text("x = 3\n")  # another module than the cached function's
+    _invalidate_stale_cache(tmp_path, [a, b])
+    assert list(cache.glob("*.nb?")) == []

@@ -37,10 +37,10 @@ _HERE = Path(__file__).resolve().parent
 _SOURCES = sorted(_HERE.glob("*.py")) + [_HERE.parent / "layout.py"]
 
 
-def _invalidate_stale_cache() -> None:
-    """Remove this package's numba cache files when any kernel source changed."""
-    digest = hashlib.sha256(b"".join(p.read_bytes() for p in _SOURCES)).hexdigest()
-    cache = _HERE / "__pycache__"
+def _invalidate_stale_cache(here: Path = _HERE, sources: list[Path] = _SOURCES) -> None:
+    """Remove the numba cache files in ``here/__pycache__`` when any of ``sources`` changed."""
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
+    cache = here / "__pycache__"
     stamp = cache / "sbhm_kernel_sources.sha256"
     try:
         if stamp.is_file() and stamp.read_text() == digest:
