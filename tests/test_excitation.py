@@ -318,6 +318,30 @@ def test_from_csv_malformed(tmp_path, text, message):
         sbhm.from_csv(p)
 
 
+def test_from_csv_reads_units_from_the_header(tmp_path):
+    # issue 11: `simulate --excitation csv` read `time [ms]` as seconds and `a [g]` as m/s^2
+    p = tmp_path / "g.csv"
+    p.write_text("time [ms],a [g]\n0,0\n10,10.19716213\n20,0\n")
+    exc = sbhm.from_csv(p)
+    np.testing.assert_allclose(exc.t, ACC_T, rtol=1e-15)
+    np.testing.assert_allclose(exc.a[:2], [0.0, 100.0], rtol=1e-9)
+    v = tmp_path / "v.csv"
+    v.write_text("t_ms,v (mm/s)\n0,0\n10,2000\n30,2000\n")
+    _same(sbhm.from_csv(v, "velocity"), sbhm.velocity_table([0.0, 0.01, 0.03], [0.0, 2.0, 2.0]))
+    # a unit for a column without one; one that contradicts the header is refused
+    q = tmp_path / "plain.csv"
+    q.write_text("t,a\n0,0\n0.01,1\n0.02,0\n")
+    np.testing.assert_allclose(sbhm.from_csv(q, unit="g").a[1], GRAVITY, rtol=1e-15)
+    with pytest.raises(InputError, match="header says 'g' but units= says 'm/s2'"):
+        sbhm.from_csv(p, unit="m/s2")
+    with pytest.raises(InputError, match="holds acceleration values but its unit is 'kN'"):
+        sbhm.from_csv(q, unit="kN")
+    w = tmp_path / "w.csv"
+    w.write_text("t,a [furlong]\n0,0\n0.01,1\n")
+    with pytest.raises(InputError, match="unknown unit 'furlong'"):
+        sbhm.from_csv(w)
+
+
 def test_from_csv_missing_file(tmp_path):
     with pytest.raises(InputError, match="does not exist"):
         sbhm.from_csv(tmp_path / "nope.csv")

@@ -21,6 +21,7 @@ import numpy as np
 
 from sbhm._checks import finite
 from sbhm.errors import InputError
+from sbhm.io import read_csv
 from sbhm.model import GRAVITY
 
 
@@ -243,73 +244,44 @@ def no_motion() -> PiecewiseAcceleration:
 
 
 Quantity = Literal["acceleration", "velocity", "displacement"]
+QUANTITIES: tuple[Quantity, ...] = ("acceleration", "velocity", "displacement")
 
 
-def from_csv(path: str | Path, quantity: Quantity = "acceleration", column: str | None = None) -> PiecewiseAcceleration:
-    """Read a base-motion record: first column time [s], then the signal in SI units
-    (acceleration m/s^2 upward, gravity excluded; velocity m/s; displacement m).
+def from_csv(
+    path: str | Path,
+    quantity: Quantity = "acceleration",
+    column: str | None = None,
+    unit: str | None = None,
+) -> PiecewiseAcceleration:
+    """Read a base-motion record: first column time, then the signal (upward positive;
+    an acceleration excludes gravity).
 
+    The file is read by :func:`sbhm.io.read_csv`: units from the header (``time [ms]``,
+    ``a [g]``, ``a (m/s2)``, ``v_m_s``), else ``unit`` (which must agree with the header
+    where both are given), else SI (time s; acceleration m/s², velocity m/s, displacement m).
     A header row is optional; ``column`` picks a named column when there are several.
     """
-    t, y = read_signal_csv(path, column)
+    if quantity not in QUANTITIES:
+        raise InputError(f"quantity must be acceleration, velocity or displacement, got {quantity!r}")
+    table = read_csv(path, quantity, columns=column, units=unit, single=True)
+    t, y = table.time, table.signal.values
     if quantity == "acceleration":
         return acceleration_record(t, y)
     if quantity == "velocity":
         return velocity_table(t, y)
-    if quantity == "displacement":
-        return displacement_record(t, y)
-    raise InputError(f"quantity must be acceleration, velocity or displacement, got {quantity!r}")
+    return displacement_record(t, y)
 
 
 def read_signal_csv(path: str | Path, column: str | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Read ``time, signal`` columns from a CSV file, with one clear error for bad files."""
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"input file {p} does not exist")
-    if not p.is_file():
-        raise InputError(f"input file {p} is not a file")
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(f"input file {p} is not a UTF-8 text (CSV) file") from None
-    numbered = [
-        (number, ln) for number, ln in enumerate(text.splitlines(), start=1)
-        if ln.strip() and not ln.lstrip().startswith("#")
-    ]
-    if not numbered:
-        raise InputError(f"input file {p} is empty")
-    header: list[str] | None = None
-    first = [c.strip() for c in numbered[0][1].split(",")]
-    try:
-        float(first[0])
-    except ValueError:
-        header = first
-        numbered = numbered[1:]
-    rows = []
-    width = len(header) if header else None
-    for number, line in numbered:
-        cells = [c.strip() for c in line.split(",")]
-        if width is None:
-            width = len(cells)
-        if len(cells) != width:
-            raise InputError(f"input file {p} line {number}: expected {width} columns, got {len(cells)}")
-        try:
-            rows.append([float(c) for c in cells])
-        except ValueError:
-            raise InputError(f"input file {p} line {number}: values must be numbers") from None
-    if width is None or width < 2:
-        raise InputError(f"input file {p} needs a time column and a signal column")
-    data = np.asarray(rows, dtype=float).reshape(-1, width)
-    if column is None:
-        if width > 2:
-            names = ", ".join(header[1:]) if header else "columns 2.."
-            raise InputError(f"input file {p} has several signal columns ({names}); choose one by name (column= in Python, --column or --channel on the command line)")
-        index = 1
-    else:
-        if header is None or column not in header[1:]:
-            raise InputError(f"input file {p} has no column named {column!r}")
-        index = header.index(column)
-    return data[:, 0].copy(), data[:, index].copy()
+    """``(time [s], signal)`` of a one-signal CSV file, the signal as the numbers written.
+
+    For callers that convert the signal themselves: the time column's header unit
+    (``time [ms]``) is applied, and a header unit on the signal must be an SI unit (it
+    cannot be applied without the signal's quantity). New code should call
+    :func:`sbhm.io.read_csv` with the signal's quantity, which applies every header unit.
+    """
+    table = read_csv(path, None, columns=column, single=True)
+    return table.time.copy(), np.array(table.signal.values)
 
 
 def _series(what: str, times: object, values: object) -> tuple[np.ndarray, np.ndarray]:
