@@ -349,7 +349,7 @@ def test_units_from_header_suffix_or_argument(tmp_path: Path, references) -> Non
         load_reference(r, ref.excitation, units={"head.a": "furlong"})
     with pytest.raises(sbhm.InputError, match="units given for 'cervical'"):
         load_reference(r, ref.excitation, units={"cervical": "kN"})
-    with pytest.raises(sbhm.InputError, match="has no channel 'cervical'"):
+    with pytest.raises(sbhm.InputError, match="has no column 'cervical'; its columns are lumbar \\[kN\\], buttock_N, head.a \\[g\\]"):
         load_reference(p, ref.excitation, channels=["cervical"])
     assert split_header("head.a_m_s2") == ("head.a", "m/s2")
     assert split_header("seat_base") == ("seat_base", None)

@@ -43,8 +43,6 @@ sine vibration, whose forces have no leading sign).
 
 from __future__ import annotations
 
-import hashlib
-import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -53,51 +51,23 @@ from typing import Any
 
 import numpy as np
 
+from sbhm import units as U
 from sbhm.errors import InputError
-from sbhm.excitation import (
-    Excitation,
-    HalfSine,
-    PiecewiseAcceleration,
-    Sine,
-    from_csv,
-    half_sine,
-    no_motion,
-    read_signal_csv,
-    upthrow,
-    velocity_table,
-)
-from sbhm.model import GRAVITY
+from sbhm.excitation import Excitation, HalfSine, PiecewiseAcceleration, Sine
+from sbhm.excitation_spec import GRAMMAR, KINDS, ExcitationSpec
+from sbhm.excitation_spec import describe as describe_excitation
+from sbhm.excitation_spec import parse as parse_excitation
+from sbhm.io import read_csv, sha256_of
+from sbhm.io import split_header as _split
 
-LBF = 4.4482216152605  # N per pound-force (exact by definition)
-
-#: quantity -> {unit: factor to SI}; the first unit is the SI default
-UNITS: dict[str, dict[str, float]] = {
-    "force": {"N": 1.0, "kN": 1e3, "lbf": LBF},
-    "acceleration": {"m/s2": 1.0, "g": GRAVITY},
-    "velocity": {"m/s": 1.0},
-    "length": {"m": 1.0, "mm": 1e-3},
-    "time": {"s": 1.0, "ms": 1e-3},
-}
-
-#: spelling -> canonical unit (matched after case folding, spaces removed)
-_ALIASES = {
-    "n": "N", "kn": "kN", "lbf": "lbf", "lb": "lbf",
-    "m/s2": "m/s2", "m/s^2": "m/s2", "m/s²": "m/s2", "m_s2": "m/s2", "ms-2": "m/s2", "mps2": "m/s2",
-    "g": "g", "m/s": "m/s", "m_s": "m/s", "mps": "m/s", "m": "m", "mm": "mm", "s": "s", "ms": "ms",
-}
-#: header suffixes (case sensitive, after an underscore) -> canonical unit
-_SUFFIXES = {"kN": "kN", "N": "N", "lbf": "lbf", "g": "g", "m_s2": "m/s2", "m_s": "m/s", "mm": "mm", "m": "m",
-             "s": "s", "ms": "ms"}
-_SUFFIX_RE = re.compile(r"^(?P<name>.+?)_(?P<unit>kN|N|lbf|g|m_s2|m_s|mm|m|ms|s)$")
-_BRACKET_RE = re.compile(r"^(?P<name>.*?)\s*[\[(](?P<unit>[^\])]*)[\])]\s*$")
+#: the unit table the reference reader uses (:data:`sbhm.units.UNITS`)
+UNITS = U.UNITS
 
 #: channel suffix -> (quantity kind, what it reads in the model)
 _NODE_QUANTITIES = {"a": "acceleration", "v": "velocity", "u": "length"}
 _ELEMENT_QUANTITIES = {"force": "force", "deflection": "length"}
 #: sections whose first excursion under an upward shock is compression (sign check)
 SPINAL = ("seat_base", "buttock", "lumbar", "thoracic", "cervical", "head_roof")
-
-_TIME_NAMES = ("time", "t")
 
 
 @dataclass(frozen=True)
@@ -117,7 +87,7 @@ class ChannelKind:
 
     @property
     def si_unit(self) -> str:
-        return next(iter(UNITS[self.quantity]))
+        return U.si_unit(self.quantity)
 
 
 def channel_kind(channel: str) -> ChannelKind:
@@ -137,27 +107,9 @@ def channel_kind(channel: str) -> ChannelKind:
     return ChannelKind("section", channel, "force", "force")
 
 
-def canonical_unit(unit: str) -> str:
-    """``'KN'`` → ``'kN'``, ``'m/s^2'`` → ``'m/s2'``; an unknown spelling raises InputError."""
-    key = str(unit).strip().replace(" ", "")
-    if key in _SUFFIXES:
-        return _SUFFIXES[key]
-    folded = key.casefold()
-    if folded in _ALIASES:
-        return _ALIASES[folded]
-    known = ", ".join(u for units in UNITS.values() for u in units)
-    raise InputError(f"unknown unit {unit!r}; use one of {known}")
-
-
-def unit_factor(quantity: str, unit: str, channel: str) -> float:
-    """Factor from ``unit`` to SI for ``quantity``; InputError when they do not fit."""
-    canon = canonical_unit(unit)
-    table = UNITS[quantity]
-    if canon not in table:
-        raise InputError(
-            f"channel {channel!r} holds {quantity} values but its unit is {unit!r}; use {' or '.join(table)}"
-        )
-    return table[canon]
+def channel_quantity(channel: str) -> str:
+    """The quantity a channel name stands for (``"head.a"`` → ``"acceleration"``)."""
+    return channel_kind(channel).quantity
 
 
 def split_header(header: str) -> tuple[str, str | None]:
@@ -165,33 +117,7 @@ def split_header(header: str) -> tuple[str, str | None]:
     ``'lumbar'`` → ``('lumbar', None)``. A suffix is taken as a unit only where it fits
     the quantity the rest of the name stands for (``head.u_m`` is a displacement in m,
     ``seat_m`` stays a section named ``seat_m``)."""
-    text = header.strip()
-    m = _BRACKET_RE.match(text)
-    if m and m.group("name"):
-        return m.group("name").strip(), m.group("unit").strip()
-    m = _SUFFIX_RE.match(text)
-    if m:
-        name, unit = m.group("name"), _SUFFIXES[m.group("unit")]
-        quantity = "time" if name.casefold() in _TIME_NAMES else _quantity_or_none(name)
-        if quantity is not None and unit in UNITS[quantity]:
-            return name, unit
-    return text, None
-
-
-def _quantity_or_none(name: str) -> str | None:
-    try:
-        return channel_kind(name).quantity
-    except InputError:
-        return None
-
-
-def sha256_of(path: str | Path) -> str:
-    """Hex SHA-256 of a file's bytes."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(chunk)
-    return digest.hexdigest()
+    return _split(header, channel_quantity)
 
 
 # --------------------------------------------------------------------------- the case
@@ -317,26 +243,6 @@ class ReferenceCase:
         return p
 
 
-def describe_excitation(exc: Excitation, spec: str | None = None, files: Mapping[str, str] | None = None) -> dict[str, Any]:
-    """A JSON-ready description: label, the spec string if known, file hashes, and the
-    exact base acceleration for short piecewise ones (knots ``t``, values ``a``, slopes
-    ``s``: ``a(t) = a_j + s_j (t - t_j)``) or the parameters of a half-sine or sine."""
-    out: dict[str, Any] = {"label": exc.label, "spec": spec, "files": dict(files or {})}
-    if isinstance(exc, PiecewiseAcceleration):
-        out["kind"] = "piecewise_acceleration"
-        if exc.t.size <= 200:
-            out["t_s"] = exc.t.tolist()
-            out["a_m_s2"] = exc.a.tolist()
-            out["slope_m_s3"] = exc.s.tolist()
-        else:
-            out["knots"] = int(exc.t.size)
-    elif isinstance(exc, HalfSine):
-        out.update(kind="half_sine", peak_m_s2=exc.peak, duration_s=exc.duration, start_s=exc.start)
-    elif isinstance(exc, Sine):
-        out.update(kind="sine", amplitude_m_s2=exc.amplitude, frequency_hz=exc.frequency)
-    return out
-
-
 # --------------------------------------------------------------------------- reading
 
 
@@ -380,122 +286,29 @@ def load_reference(
     ReferenceCase
     """
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"reference file {p} does not exist" if not p.exists() else f"reference file {p} is not a file")
     if isinstance(channels, str):
         channels = [c.strip() for c in channels.split(",") if c.strip()]
-    header, data = _read_table(p)
-    units = {str(k): str(v) for k, v in (units or {}).items()}
-    width = data.shape[1]
-    if width < 2:
-        raise InputError(f"reference file {p} needs a time column and at least one channel column")
-
-    # columns: (column label, channel name, unit from header)
-    if header is None:
-        if width != 2:
-            raise InputError(f"reference file {p} has {width - 1} signal columns but no header row naming them")
-        if channels is None or len(channels) != 1:
-            raise InputError(f"reference file {p} has no header row: name its one channel (channels=['lumbar'])")
-        only = next(iter(channels))
-        columns = [("column 2", only, None)]
-        time_label, time_unit = "time", None
-    else:
-        time_label, time_unit = split_header(header[0])
-        parsed = [split_header(h) for h in header[1:]]
-        columns = []
-        for raw, (cname, cunit) in zip(header[1:], parsed):
-            columns.append((raw, cname, cunit))
-        if channels is not None:
-            columns = _pick(p, columns, channels)
-    # time
-    t_unit = _merge_unit(time_unit, units.get("time", units.get(time_label)), "time") or "s"
-    t = data[:, 0] * unit_factor("time", t_unit, "time")
-
+    if channels is not None and not isinstance(channels, Mapping):
+        channels = list(channels)
+    names = None if channels is None else list(channels)
+    table = read_csv(
+        p, channel_quantity, columns=channels, units=units, names=names, min_rows=3, what="reference file",
+    )
+    if not table.has_header and channels is None:
+        raise InputError(f"reference file {p} has no header row: name its channel (channels=['lumbar'])")
     chans: dict[str, np.ndarray] = {}
-    used_units: dict[str, str] = {}
-    for label, ch, hunit in columns:
-        kind = channel_kind(ch)
-        unit = _merge_unit(hunit, units.get(ch, units.get(label)), ch) or kind.si_unit
-        factor = unit_factor(kind.quantity, unit, ch)
-        if ch in chans:
-            raise InputError(f"reference file {p} has the channel {ch!r} twice")
-        index = (header.index(label) if header is not None else 1)
-        values = data[:, index] * factor
-        if tension_positive and kind.quantity == "force":
+    for column in table.columns:
+        values = np.array(column.values)
+        if tension_positive and column.quantity == "force":
             values = -values
-        chans[ch] = values
-        used_units[ch] = canonical_unit(unit)
-    unknown = set(units) - set(chans) - {"time", time_label} - {label for label, _, _ in columns}
-    if unknown:
-        raise InputError(f"units given for {sorted(unknown)[0]!r}, which is not a channel of {p}")
-
+        chans[column.name] = values
     case = ReferenceCase(
-        name or p.stem, excitation, t, chans, p, sha256_of(p), used_units,
+        name or p.stem, excitation, table.time, chans, p, table.sha256, table.units,
         excitation_spec, dict(excitation_files or {}), bool(tension_positive),
     )
     if check_sign:
         check_signs(case, tension_positive=tension_positive)
     return case
-
-
-def _merge_unit(header_unit: str | None, given: str | None, channel: str) -> str | None:
-    if header_unit is not None and given is not None and canonical_unit(header_unit) != canonical_unit(given):
-        raise InputError(f"channel {channel!r}: the file header says {header_unit!r} but units= says {given!r}")
-    return given if header_unit is None else header_unit
-
-
-def _pick(p: Path, columns: list[tuple[str, str, str | None]], channels: Sequence[str] | Mapping[str, str]) -> list:
-    by_name = {c[1]: c for c in columns}
-    by_label = {c[0]: c for c in columns}
-    picked = []
-    if isinstance(channels, Mapping):
-        for ch, col in channels.items():
-            hit = by_label.get(col) or by_name.get(col)
-            if hit is None:
-                raise InputError(f"reference file {p} has no column {col!r} (for channel {ch!r})")
-            picked.append((hit[0], ch, hit[2]))
-    else:
-        for ch in channels:
-            if ch not in by_name:
-                raise InputError(
-                    f"reference file {p} has no channel {ch!r}; its columns are {', '.join(c[0] for c in columns)}"
-                )
-            picked.append(by_name[ch])
-    if not picked:
-        raise InputError(f"reference file {p}: choose at least one channel")
-    return picked
-
-
-def _read_table(p: Path) -> tuple[list[str] | None, np.ndarray]:
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(f"reference file {p} is not a UTF-8 text (CSV) file") from None
-    lines = [(n, ln) for n, ln in enumerate(text.splitlines(), start=1) if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
-        raise InputError(f"reference file {p} is empty")
-    first = [c.strip() for c in lines[0][1].split(",")]
-    header = None
-    try:
-        float(first[0])
-    except ValueError:
-        header = first
-        lines = lines[1:]
-        if len(set(header)) != len(header):
-            raise InputError(f"reference file {p} has a repeated column name in its header")
-    width = len(header) if header else len(first)
-    rows = []
-    for number, line in lines:
-        cells = [c.strip() for c in line.split(",")]
-        if len(cells) != width:
-            raise InputError(f"reference file {p} line {number}: expected {width} columns, got {len(cells)}")
-        try:
-            rows.append([float(c) for c in cells])
-        except ValueError:
-            raise InputError(f"reference file {p} line {number}: values must be numbers") from None
-    if len(rows) < 3:
-        raise InputError(f"reference file {p} has {len(rows)} data rows; at least 3 are needed")
-    return header, np.asarray(rows, dtype=float)
 
 
 # --------------------------------------------------------------------------- sign check
@@ -557,36 +370,69 @@ def check_signs(case: ReferenceCase, *, tension_positive: bool = False) -> None:
 
 # --------------------------------------------------------------------------- case specs
 
-_UPTHROW_KEYS = ("peak_velocity", "rise_time", "flight_time", "stop_time", "restitution", "start")
-_HALFSINE_KEYS = ("peak", "duration", "start")
-_KINDS = ("upthrow", "halfsine", "csv", "table", "none")
+CASE_GRAMMAR = (
+    "[NAME=]REFERENCE:EXCITATION, where REFERENCE is the reference CSV file, NAME the case's name (default: the\n"
+    "file's name, made unique), and EXCITATION one of\n" + "\n".join("  " + line for line in GRAMMAR.splitlines())
+)
 
-CASE_GRAMMAR = """\
-REFERENCE:EXCITATION, where EXCITATION is one of
-  upthrow[:KEY=VALUE,...]   keys peak_velocity [m/s], rise_time, flight_time, stop_time [s], restitution [-],
-                            start [s] (defaults as sbhm.upthrow); upthrow:5 is upthrow:peak_velocity=5
-  halfsine:peak=A,duration=T[,start=S]   half-sine base acceleration pulse [m/s2, s]
-  csv:FILE[,quantity=acceleration|velocity|displacement][,column=NAME]   base motion record (SI units)
-  table:FILE                velocity table (time s, velocity m/s)
-  none                      base at rest"""
+#: ``NAME=`` before a case spec: a name without '=', ':', '/' or '\\'
+_NAME_RE = re.compile(r"^\s*(?P<name>[^=:/\\]+?)\s*=(?P<rest>.*)$", re.DOTALL)
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """A reference case before its file is read: ``name`` (None: a default from the file
+    name), the ``reference`` file, its ``excitation``, and the reading options of
+    :func:`load_reference` (None: the caller's defaults)."""
+
+    name: str | None
+    reference: Path
+    excitation: ExcitationSpec
+    channels: Sequence[str] | Mapping[str, str] | None = None
+    units: Mapping[str, str] | None = None
+    tension_positive: bool | None = None
+    check_sign: bool | None = None
+
+
+def parse_case_spec(spec: str, *, base_dir: str | Path | None = None) -> CaseSpec:
+    """``"five=ref5.csv:upthrow:peak_velocity=5"`` → a :class:`CaseSpec` (grammar:
+    :data:`CASE_GRAMMAR`). The excitation starts at the first ``:``-separated part that
+    is an excitation kind, so a drive letter (``C:\\data\\ref.csv:upthrow``) is fine.
+    Relative files are taken from ``base_dir`` (default: the working directory)."""
+    if not isinstance(spec, str) or ":" not in spec:
+        raise InputError(
+            f"case {spec!r} must be REFERENCE.csv:EXCITATION or NAME=REFERENCE.csv:EXCITATION, "
+            "e.g. ref5.csv:upthrow:peak_velocity=5"
+        )
+    name: str | None = None
+    body = spec
+    m = _NAME_RE.match(spec)
+    if m:
+        name, body = m.group("name").strip(), m.group("rest")
+        if not name:
+            raise InputError(f"case {spec!r}: the name before '=' is empty")
+    parts = body.split(":")
+    at = next((i for i in range(1, len(parts)) if parts[i].strip() in KINDS), None)
+    if at is None:
+        raise InputError(f"case {spec!r}: name the excitation after the reference file: one of {', '.join(KINDS)}")
+    text = ":".join(parts[:at]).strip()
+    if not text:
+        raise InputError(f"case {spec!r} names no reference file before the excitation")
+    root = Path(base_dir) if base_dir is not None else None
+    ref = _resolve(text, root)
+    exc = parse_excitation(":".join(parts[at:]).strip(), base_dir=root, what=f"case {name or text}: excitation")
+    return CaseSpec(name, ref, exc)
 
 
 def parse_case(spec: str, *, base_dir: str | Path | None = None) -> tuple[Path, Excitation]:
-    """``"ref5.csv:upthrow:peak_velocity=5,rise_time=0.02"`` → ``(Path("ref5.csv"), upthrow(5, 0.02))``.
-
-    Grammar (:data:`CASE_GRAMMAR`): ``REFERENCE:EXCITATION``; the excitation is
-    ``upthrow[:KEY=VALUE,...]`` (or ``upthrow:V``), ``halfsine:peak=A,duration=T``,
-    ``csv:FILE[,quantity=...][,column=...]`` (a base-motion record), ``table:FILE`` (a
-    velocity table) or ``none``. Relative file names are taken from ``base_dir`` (default:
-    the working directory). A colon inside a path (``C:\\data\\ref.csv``) is allowed: the
-    excitation starts at the first of ``upthrow``, ``halfsine``, ``csv``, ``table``, ``none``.
-    """
-    path, exc, _spec, _files = _parse(spec, base_dir)
-    return path, exc
+    """``"ref5.csv:upthrow:peak_velocity=5,rise_time=0.02"`` → ``(Path("ref5.csv"), upthrow(5, 0.02))``
+    (:func:`parse_case_spec` without the name and the spec)."""
+    case = parse_case_spec(spec, base_dir=base_dir)
+    return case.reference, case.excitation.excitation
 
 
 def load_case(
-    spec: str,
+    spec: str | CaseSpec,
     *,
     channels: Sequence[str] | Mapping[str, str] | None = None,
     units: Mapping[str, str] | None = None,
@@ -595,89 +441,81 @@ def load_case(
     name: str | None = None,
     base_dir: str | Path | None = None,
 ) -> ReferenceCase:
-    """:func:`parse_case` then :func:`load_reference`, recording the spec and the hash of a
-    base-motion file in the case (its provenance)."""
-    path, exc, text, files = _parse(spec, base_dir)
+    """:func:`parse_case_spec` then :func:`load_reference`, recording the excitation spec
+    and the hash of a base-motion file in the case (its provenance). The case's name is
+    ``name``, else the spec's ``NAME=``, else the file stem."""
+    case = spec if isinstance(spec, CaseSpec) else parse_case_spec(spec, base_dir=base_dir)
     return load_reference(
-        path, exc, channels=channels, units=units, tension_positive=tension_positive, check_sign=check_sign,
-        name=name, excitation_spec=text, excitation_files=files,
+        case.reference, case.excitation.excitation,
+        channels=case.channels if case.channels is not None else channels,
+        units=case.units if case.units is not None else units,
+        tension_positive=case.tension_positive if case.tension_positive is not None else tension_positive,
+        check_sign=case.check_sign if case.check_sign is not None else check_sign,
+        name=name or case.name, excitation_spec=case.excitation.to_spec(), excitation_files=case.excitation.files,
     )
 
 
-def _parse(spec: str, base_dir: str | Path | None) -> tuple[Path, Excitation, str, dict[str, str]]:
-    if not isinstance(spec, str) or ":" not in spec:
-        raise InputError(f"case {spec!r} must be REFERENCE.csv:EXCITATION, e.g. ref5.csv:upthrow:peak_velocity=5")
-    parts = spec.split(":")
-    at = next((i for i in range(1, len(parts)) if parts[i].strip() in _KINDS), None)
-    if at is None:
-        raise InputError(f"case {spec!r}: name the excitation after the reference file: one of {', '.join(_KINDS)}")
-    root = Path(base_dir) if base_dir is not None else None
-    ref = _resolve(":".join(parts[:at]).strip(), root)
-    if not str(ref):
-        raise InputError(f"case {spec!r} names no reference file before the excitation")
-    kind = parts[at].strip()
-    rest = ":".join(parts[at + 1 :]).strip()
-    text = kind + (f":{rest}" if rest else "")
-    files: dict[str, str] = {}
-    if kind == "upthrow":
-        if rest and "=" not in rest and "," not in rest:
-            rest = f"peak_velocity={rest}"
-        args = _keyvalues(spec, rest, _UPTHROW_KEYS)
-        exc: Excitation = upthrow(**{k: _number(spec, k, v) for k, v in args.items()})
-    elif kind == "halfsine":
-        args = _keyvalues(spec, rest, _HALFSINE_KEYS)
-        for key in ("peak", "duration"):
-            if key not in args:
-                raise InputError(f"case {spec!r}: halfsine needs {key}= (halfsine:peak=A,duration=T)")
-        exc = half_sine(**{k: _number(spec, k, v) for k, v in args.items()})
-    elif kind in ("csv", "table"):
-        if not rest:
-            raise InputError(f"case {spec!r}: {kind} needs a file, {kind}:FILE.csv")
-        fields = [f.strip() for f in rest.split(",")]
-        motion = _resolve(fields[0], root)
-        opts = _keyvalues(spec, ",".join(fields[1:]), ("quantity", "column") if kind == "csv" else ())
-        if not motion.is_file():
-            raise InputError(f"case {spec!r}: base-motion file {motion} does not exist")
-        if kind == "csv":
-            exc = from_csv(motion, opts.get("quantity", "acceleration"), opts.get("column"))  # type: ignore[arg-type]
-        else:
-            exc = velocity_table(*read_signal_csv(motion))
-        files[str(motion)] = sha256_of(motion)
-    else:  # none
-        if rest:
-            raise InputError(f"case {spec!r}: 'none' takes no arguments")
-        exc = no_motion()
-    return ref, exc, text, files
+def default_names(paths: Sequence[str | Path], taken: Sequence[str] = ()) -> list[str]:
+    """Distinct case names for reference files: the file stem, extended by as many parent
+    folders as needed to tell the files apart (``a/timeseries``, ``b/timeseries``), and
+    numbered (``ref #2``) for the same file given twice; never one of ``taken``."""
+    parts = [Path(p).absolute().with_suffix("").parts for p in paths]
+    depth = [1] * len(parts)
+    reserved = set(taken)
+
+    def candidate(i: int) -> str:
+        return "/".join(parts[i][-depth[i]:])
+
+    while True:
+        names = [candidate(i) for i in range(len(parts))]
+        clash = [i for i, n in enumerate(names) if names.count(n) > 1 or n in reserved]
+        grow = [i for i in clash if depth[i] < len(parts[i]) - 1]
+        if not grow:
+            break
+        for i in grow:
+            depth[i] += 1
+    seen: dict[str, int] = {}
+    out = []
+    for n in names:
+        seen[n] = seen.get(n, 0) + 1
+        label = n if seen[n] == 1 and n not in reserved else f"{n} #{seen[n] + (n in reserved)}"
+        out.append(label)
+    return out
+
+
+def load_cases(
+    specs: Sequence[str | CaseSpec],
+    *,
+    channels: Sequence[str] | Mapping[str, str] | None = None,
+    units: Mapping[str, str] | None = None,
+    tension_positive: bool = False,
+    check_sign: bool = True,
+    base_dir: str | Path | None = None,
+) -> list[ReferenceCase]:
+    """Several cases (spec strings, or :class:`CaseSpec` from :func:`read_cases_toml`), with
+    distinct names: an explicit name is kept (two equal ones are an InputError); a case
+    without one gets :func:`default_names` of its file, so two ``…/timeseries.csv`` files
+    become ``a/timeseries`` and ``b/timeseries``. The options apply to every case that
+    does not set its own."""
+    parsed = [s if isinstance(s, CaseSpec) else parse_case_spec(s, base_dir=base_dir) for s in specs]
+    if not parsed:
+        raise InputError("give at least one reference case")
+    explicit = [c.name for c in parsed if c.name is not None]
+    dup = next((n for n in explicit if explicit.count(n) > 1), None)
+    if dup is not None:
+        raise InputError(f"two reference cases are named {dup!r}; give them distinct names (NAME=REFERENCE:EXCITATION)")
+    unnamed = [c for c in parsed if c.name is None]
+    names = iter(default_names([c.reference for c in unnamed], taken=explicit))
+    return [
+        load_case(c, channels=channels, units=units, tension_positive=tension_positive, check_sign=check_sign,
+                  name=c.name if c.name is not None else next(names))
+        for c in parsed
+    ]
 
 
 def _resolve(text: str, root: Path | None) -> Path:
     p = Path(text)
     return p if root is None or p.is_absolute() else root / p
-
-
-def _keyvalues(spec: str, text: str, keys: Sequence[str]) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for item in filter(None, (s.strip() for s in text.split(","))):
-        key, eq, value = item.partition("=")
-        key, value = key.strip(), value.strip()
-        if not eq or not value:
-            raise InputError(f"case {spec!r}: {item!r} must be KEY=VALUE")
-        if key not in keys:
-            raise InputError(f"case {spec!r}: unknown key {key!r}; use {', '.join(keys) if keys else 'no keys'}")
-        if key in out:
-            raise InputError(f"case {spec!r}: {key} is given twice")
-        out[key] = value
-    return out
-
-
-def _number(spec: str, key: str, value: str) -> float:
-    try:
-        x = float(value)
-    except ValueError:
-        raise InputError(f"case {spec!r}: {key} must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise InputError(f"case {spec!r}: {key} must be finite, got {value!r}")
-    return x
 
 
 def reference_from_result(
@@ -698,25 +536,12 @@ def reference_from_result(
     return ReferenceCase(name, excitation, result.time[keep], chans)
 
 
-__all__ = [
-    "CASE_GRAMMAR",
-    "ChannelKind",
-    "ReferenceCase",
-    "UNITS",
-    "channel_kind",
-    "check_signs",
-    "describe_excitation",
-    "load_case",
-    "load_reference",
-    "parse_case",
-    "reference_from_result",
-    "sha256_of",
-    "split_header",
-]
+_TOML_KEYS = ("spec", "reference", "excitation", "channels", "units", "tension_positive", "check_sign", "name")
 
 
-def load_cases_toml(path: str | Path) -> list[ReferenceCase]:
-    """Reference cases from a TOML file: one ``[[case]]`` table per case, e.g.
+def read_cases_toml(path: str | Path) -> list[CaseSpec]:
+    """Case specs from a TOML file: one ``[[case]]`` table per case, either with a spec
+    string or with the reference and its excitation apart, e.g.
 
     .. code-block:: toml
 
@@ -726,6 +551,10 @@ def load_cases_toml(path: str | Path) -> list[ReferenceCase]:
         units = { lumbar = "kN" }                   # optional
         tension_positive = false                    # optional
         name = "5 m/s"                              # optional
+
+        [[case]]
+        reference = "ref10.csv"
+        excitation = { kind = "upthrow", peak_velocity = 10 }   # or "upthrow:peak_velocity=10"
 
     Relative paths are taken from the TOML file's folder.
     """
@@ -739,24 +568,81 @@ def load_cases_toml(path: str | Path) -> list[ReferenceCase]:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"case file {p} is not valid TOML ({exc})") from None
     tables = data.get("case")
-    if not isinstance(tables, list) or not tables:
+    if not isinstance(tables, list) or not tables or not all(isinstance(t, dict) for t in tables):
         raise InputError(f"case file {p} needs at least one [[case]] table with a spec")
-    allowed = {"spec", "channels", "units", "tension_positive", "name"}
-    cases = []
+    out = []
     for i, table in enumerate(tables, start=1):
-        unknown = set(table) - allowed
+        where = f"case file {p}, case {i}"
+        unknown = sorted(set(table) - set(_TOML_KEYS))
         if unknown:
-            raise InputError(f"case file {p}, case {i}: unknown keys {sorted(unknown)}; allowed: {sorted(allowed)}")
-        if "spec" not in table:
-            raise InputError(f"case file {p}, case {i} has no spec (e.g. spec = \"ref5.csv:upthrow:peak_velocity=5\")")
-        cases.append(
-            load_case(
-                str(table["spec"]),
-                channels=table.get("channels"),
-                units=table.get("units"),
-                tension_positive=bool(table.get("tension_positive", False)),
-                name=table.get("name"),
-                base_dir=p.parent,
-            )
-        )
-    return cases
+            raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed: {', '.join(_TOML_KEYS)}")
+        if "spec" in table:
+            if "reference" in table or "excitation" in table:
+                raise InputError(f"{where}: give either spec or reference and excitation, not both")
+            case = parse_case_spec(_text(where, "spec", table["spec"]), base_dir=p.parent)
+        elif "reference" in table and "excitation" in table:
+            ref = _text(where, "reference", table["reference"])
+            exc = table["excitation"]
+            if not isinstance(exc, (str, dict)):
+                raise InputError(f"{where}: excitation must be a spec string or a table, got {exc!r}")
+            case = CaseSpec(None, _resolve(ref, p.parent), parse_excitation(exc, base_dir=p.parent, what=f"{where}: excitation"))
+        else:
+            raise InputError(f'{where} has no spec (e.g. spec = "ref5.csv:upthrow:peak_velocity=5", or reference and excitation)')
+        channels = table.get("channels")
+        if channels is not None and not (
+            isinstance(channels, list) and all(isinstance(c, str) for c in channels)
+            or isinstance(channels, dict) and all(isinstance(c, str) for c in channels.values())
+        ):
+            raise InputError(f"{where}: channels must be a list of channel names or a table channel = column, got {channels!r}")
+        units = table.get("units")
+        if units is not None and not (isinstance(units, dict) and all(isinstance(u, str) for u in units.values())):
+            raise InputError(f'{where}: units must be a table like {{ lumbar = "kN" }}, got {units!r}')
+        flags = {}
+        for key in ("tension_positive", "check_sign"):
+            if key in table and not isinstance(table[key], bool):
+                raise InputError(f"{where}: {key} must be true or false, got {table[key]!r}")
+            flags[key] = table.get(key)
+        name = table.get("name", case.name)
+        if name is not None:
+            name = _text(where, "name", name)
+        out.append(CaseSpec(name, case.reference, case.excitation, channels, units, flags["tension_positive"], flags["check_sign"]))
+    return out
+
+
+def load_cases_toml(path: str | Path) -> list[ReferenceCase]:
+    """The reference cases of a TOML case file (:func:`read_cases_toml`), named as
+    :func:`load_cases` names them."""
+    return load_cases(read_cases_toml(path))
+
+
+def _text(where: str, key: str, value: Any) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise InputError(f"{where}: {key} must be a non-empty text, got {value!r}")
+    return value.strip()
+
+
+__all__ = [
+    "CASE_GRAMMAR",
+    "CaseSpec",
+    "ChannelKind",
+    "ReferenceCase",
+    "SPINAL",
+    "UNITS",
+    "channel_kind",
+    "channel_quantity",
+    "check_signs",
+    "default_names",
+    "describe_excitation",
+    "excitation_leading_sign",
+    "leading_sign",
+    "load_case",
+    "load_cases",
+    "load_cases_toml",
+    "load_reference",
+    "parse_case",
+    "parse_case_spec",
+    "read_cases_toml",
+    "reference_from_result",
+    "sha256_of",
+    "split_header",
+]
