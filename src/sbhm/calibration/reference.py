@@ -9,26 +9,19 @@ channel is in SI units with the model's sign conventions (docs/physics.md §1):
   deflections in m, velocities in m/s;
 * time in s from the start of the excitation (window time ``t = 0``, after settling).
 
-Channel names (what each column is compared with in the model):
+Channel names (what each column is compared with in the model) are those of
+:mod:`sbhm.calibration.channels`: ``lumbar`` (a section force), ``<element>.force``,
+``<element>.deflection``, ``head.a`` (a node acceleration), ``<node>.v``, ``<node>.u``.
 
-=====================  ==========================================  =================
-channel name           model quantity                              default unit
-=====================  ==========================================  =================
-``<section>``          section force (``lumbar``, ``cervical``…)   N
-``<element>.force``    element force                               N
-``<element>.deflection`` element deflection (compression positive) m
-``<node>.a``           node acceleration (``head.a``, ``seat.a``)  m/s2
-``<node>.v``           node velocity                               m/s
-``<node>.u``           node displacement                           m
-=====================  ==========================================  =================
+Files are read by :func:`sbhm.io.read_csv`: units come from the column header,
+``lumbar [kN]``, ``lumbar (kN)`` or a suffix ``lumbar_kN`` / ``head.a_g`` /
+``head.a_m_s2`` (so that the ``timeseries.csv`` written by ``sbhm simulate`` is itself a
+valid reference), or from ``units={"lumbar": "kN"}``; the units are those of
+:mod:`sbhm.units`. A channel without a unit is taken in the SI unit of its quantity
+(recorded in :attr:`ReferenceCase.units`).
 
-Units come from the column header, ``lumbar [kN]``, ``lumbar (kN)`` or a suffix
-``lumbar_kN`` / ``head.a_g`` / ``head.a_m_s2`` (so that the ``timeseries.csv`` written by
-``sbhm simulate`` is itself a valid reference), or from ``units={"lumbar": "kN"}``.
-Known units: force ``N``, ``kN``, ``lbf``; acceleration ``m/s2`` (``m/s^2``, ``m_s2``),
-``g`` (9.80665 m/s²); length ``m``, ``mm``; velocity ``m/s``; time ``s``, ``ms``.
-A channel without a unit is taken in the default unit of its quantity (recorded in
-:attr:`ReferenceCase.units`).
+Case specs (:data:`CASE_GRAMMAR`) name a reference file and its excitation in one string,
+``[NAME=]REFERENCE:EXCITATION``, the excitation in the grammar of :mod:`sbhm.excitation_spec`.
 
 Sign check: crash-test data are often SAE J211 style, with spinal forces **tension
 positive**. Such a file is accepted only with ``tension_positive=True`` (every force
@@ -52,72 +45,16 @@ from typing import Any
 import numpy as np
 
 from sbhm import units as U
+from sbhm.calibration.channels import SPINAL, ChannelKind, channel_kind, channel_quantity, channel_series, split_header
 from sbhm.errors import InputError
 from sbhm.excitation import Excitation, HalfSine, PiecewiseAcceleration, Sine
 from sbhm.excitation_spec import GRAMMAR, KINDS, ExcitationSpec
 from sbhm.excitation_spec import describe as describe_excitation
 from sbhm.excitation_spec import parse as parse_excitation
 from sbhm.io import read_csv, sha256_of
-from sbhm.io import split_header as _split
 
 #: the unit table the reference reader uses (:data:`sbhm.units.UNITS`)
 UNITS = U.UNITS
-
-#: channel suffix -> (quantity kind, what it reads in the model)
-_NODE_QUANTITIES = {"a": "acceleration", "v": "velocity", "u": "length"}
-_ELEMENT_QUANTITIES = {"force": "force", "deflection": "length"}
-#: sections whose first excursion under an upward shock is compression (sign check)
-SPINAL = ("seat_base", "buttock", "lumbar", "thoracic", "cervical", "head_roof")
-
-
-@dataclass(frozen=True)
-class ChannelKind:
-    """What a channel name refers to in a model.
-
-    ``target`` is ``"section"``, ``"element"`` or ``"node"``; ``name`` the section,
-    element or node; ``quantity`` one of ``force``, ``length`` (deflection or
-    displacement), ``velocity``, ``acceleration``; ``field`` the model result read:
-    ``force``, ``deflection``, ``u``, ``v`` or ``a``.
-    """
-
-    target: str
-    name: str
-    quantity: str
-    field: str
-
-    @property
-    def si_unit(self) -> str:
-        return U.si_unit(self.quantity)
-
-
-def channel_kind(channel: str) -> ChannelKind:
-    """Parse a channel name (see the module table) into what it reads in the model."""
-    if not isinstance(channel, str) or not channel.strip():
-        raise InputError(f"a channel name must be a non-empty string, got {channel!r}")
-    base, dot, suffix = channel.rpartition(".")
-    if dot and base:
-        if suffix in _NODE_QUANTITIES:
-            return ChannelKind("node", base, _NODE_QUANTITIES[suffix], suffix)
-        if suffix in _ELEMENT_QUANTITIES:
-            return ChannelKind("element", base, _ELEMENT_QUANTITIES[suffix], suffix)
-        raise InputError(
-            f"channel {channel!r}: unknown quantity {suffix!r}; use a section name, <element>.force, "
-            "<element>.deflection, <node>.a, <node>.v or <node>.u"
-        )
-    return ChannelKind("section", channel, "force", "force")
-
-
-def channel_quantity(channel: str) -> str:
-    """The quantity a channel name stands for (``"head.a"`` → ``"acceleration"``)."""
-    return channel_kind(channel).quantity
-
-
-def split_header(header: str) -> tuple[str, str | None]:
-    """``'lumbar [kN]'`` → ``('lumbar', 'kN')``; ``'head.a_m_s2'`` → ``('head.a', 'm/s2')``;
-    ``'lumbar'`` → ``('lumbar', None)``. A suffix is taken as a unit only where it fits
-    the quantity the rest of the name stands for (``head.u_m`` is a displacement in m,
-    ``seat_m`` stays a section named ``seat_m``)."""
-    return _split(header, channel_quantity)
 
 
 # --------------------------------------------------------------------------- the case
@@ -527,8 +464,6 @@ def reference_from_result(
     t_end: float | None = None,
 ) -> ReferenceCase:
     """A reference case from a sbhm :class:`~sbhm.Result` (synthetic references, tests)."""
-    from sbhm.calibration.fit import channel_series
-
     if result.time.size < 3:
         raise InputError("reference_from_result needs a result with stored time series (output_dt not None)")
     keep = result.time <= (t_end if t_end is not None else np.inf) + 1e-12
@@ -582,10 +517,10 @@ def read_cases_toml(path: str | Path) -> list[CaseSpec]:
             case = parse_case_spec(_text(where, "spec", table["spec"]), base_dir=p.parent)
         elif "reference" in table and "excitation" in table:
             ref = _text(where, "reference", table["reference"])
-            exc = table["excitation"]
-            if not isinstance(exc, (str, dict)):
-                raise InputError(f"{where}: excitation must be a spec string or a table, got {exc!r}")
-            case = CaseSpec(None, _resolve(ref, p.parent), parse_excitation(exc, base_dir=p.parent, what=f"{where}: excitation"))
+            motion = table["excitation"]
+            if not isinstance(motion, (str, dict)):
+                raise InputError(f"{where}: excitation must be a spec string or a table, got {motion!r}")
+            case = CaseSpec(None, _resolve(ref, p.parent), parse_excitation(motion, base_dir=p.parent, what=f"{where}: excitation"))
         else:
             raise InputError(f'{where} has no spec (e.g. spec = "ref5.csv:upthrow:peak_velocity=5", or reference and excitation)')
         channels = table.get("channels")
