@@ -24,17 +24,23 @@ import pytest
 
 import sbhm
 from sbhm.calibration import (
+    FitProgress,
     Parametrisation,
     ReferenceCase,
     check_constraints,
     compare,
+    default_names,
     fit,
     is_monotonic,
     linear_block,
     linearity,
     load_case,
+    load_cases,
+    load_cases_toml,
     load_reference,
     parse_case,
+    parse_case_spec,
+    read_cases_toml,
     reference_from_result,
     refine_table,
 )
@@ -265,15 +271,44 @@ def test_bad_settings_and_names_are_input_errors(default, references) -> None:  
         fit(default, references, channels=["cervical"], **SOLVER)
 
 
-def test_multi_start_is_deterministic(default, references) -> None:  # type: ignore[no-untyped-def]
+def test_multi_start_is_deterministic(default, references, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     one = references[1].select(["lumbar"])
     # the default solver (the paper's Euler at 1e-5 s; the reference grid is every 10th step)
-    a = fit(default, one, elements=["lumbar"], starts=3, seed=5)
+    seen: list[FitProgress] = []
+    a = fit(default, one, elements=["lumbar"], starts=3, seed=5, progress=seen.append, out=tmp_path / "a.json")
     b = fit(default, one, elements=["lumbar"], starts=3, seed=5)
     assert a.settings["solver"] == "euler" and a.settings["dt"] == 1e-5
     assert len(a.start_costs) == 3
     assert np.array_equal(a.values, b.values) and a.start_costs == b.start_costs
     assert a.cost == min(a.start_costs)
+    # out= saved the calibration, and nothing else is left in the folder
+    assert sbhm.load_model(str(tmp_path / "a.json")).to_dict() == a.model.to_dict()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json"]
+    # progress (issue 11: the command line printed "start 2/1", "4/3"): starts count 1..3, each
+    # bracketed by "start" and "start_done", iterations 1, 2, ... within each start, then "done"
+    assert all(p.starts == 3 and 1 <= p.start <= 3 for p in seen)
+    assert [(p.stage, p.start) for p in seen if p.stage in ("start", "start_done", "done")] == [
+        ("start", 1), ("start_done", 1), ("start", 2), ("start_done", 2), ("start", 3), ("start_done", 3), ("done", 3)]
+    for k in (1, 2, 3):
+        its = [p.iteration for p in seen if p.stage == "iteration" and p.start == k]
+        assert its == list(range(1, len(its) + 1)) and its
+    assert [p.cost for p in seen if p.stage == "start_done"] == list(a.start_costs)
+    assert seen[-1].cost == a.cost and seen[-1].best_cost <= min(p.cost for p in seen)
+    assert all(0 <= p.evaluations <= p.max_evaluations == 100 * len(a.parameters) and 0.0 <= p.fraction <= 1.0 for p in seen)
+    assert seen[-1].fraction == 1.0 and seen[-1].runs == a.runs
+    assert seen[0].line().startswith("start 1/3 begins · ") and "iteration 1 ·" in seen[1].line()
+
+
+def test_out_is_checked_before_any_run(default, references, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    # issue 11: `calibrate --out` was checked only after the whole fit, naming an internal .partial path
+    seen: list[FitProgress] = []
+    missing = tmp_path / "no such folder" / "fitted.json"
+    with pytest.raises(sbhm.InputError, match=r"^out .*fitted.json: the folder .*no such folder does not exist$") as info:
+        fit(default, references, elements=FITTED, progress=seen.append, out=missing, **SOLVER)
+    assert seen == [] and ".partial" not in str(info.value)
+    with pytest.raises(sbhm.InputError, match="is a folder"):
+        fit(default, references, elements=FITTED, progress=seen.append, out=tmp_path, **SOLVER)
+    assert seen == []
 
 
 # --------------------------------------------------------------------------- output
@@ -416,6 +451,65 @@ def test_case_specs(tmp_path: Path, references) -> None:  # type: ignore[no-unty
     ):
         with pytest.raises(sbhm.InputError, match=match):
             parse_case(bad, base_dir=tmp_path)
+
+
+def test_named_case_specs_and_unique_default_names(tmp_path: Path, references) -> None:  # type: ignore[no-untyped-def]
+    # issue 11: two references written by `simulate --out` are both timeseries.csv and collided
+    ref = references[0].select(["lumbar"])
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+        ref.to_csv(tmp_path / folder / "timeseries.csv")
+    spec = parse_case_spec("five=a/timeseries.csv:upthrow:5", base_dir=tmp_path)
+    assert spec.name == "five" and spec.reference == tmp_path / "a" / "timeseries.csv"
+    assert spec.excitation.to_spec() == "upthrow:peak_velocity=5"
+    assert parse_case_spec(r"C:\data\r.csv:upthrow").name is None  # a drive letter is no name
+    assert parse_case_spec("r=1.csv:upthrow").reference == Path("1.csv")
+    cases = load_cases(["a/timeseries.csv:upthrow:5", "b/timeseries.csv:upthrow:5"], base_dir=tmp_path)
+    assert [c.name for c in cases] == ["a/timeseries", "b/timeseries"]
+    cases = load_cases(["five=a/timeseries.csv:upthrow:5", "b/timeseries.csv:upthrow:5", "b/timeseries.csv:upthrow:5"],
+                       base_dir=tmp_path)
+    assert [c.name for c in cases] == ["five", "timeseries", "timeseries #2"]
+    assert cases[0].excitation_spec == "upthrow:peak_velocity=5" and cases[0].source == tmp_path / "a" / "timeseries.csv"
+    assert default_names(["x/ref.csv", "y/ref.csv", "z/other.csv"]) == ["x/ref", "y/ref", "other"]
+    assert default_names(["ref.csv"], taken=["ref"])[0].endswith("/ref")
+    with pytest.raises(sbhm.InputError, match="two reference cases are named 'x'"):
+        load_cases(["x=a/timeseries.csv:upthrow:5", "x=b/timeseries.csv:upthrow:5"], base_dir=tmp_path)
+    with pytest.raises(sbhm.InputError, match="must be REFERENCE.csv:EXCITATION or NAME=REFERENCE.csv:EXCITATION"):
+        parse_case_spec("five=a/timeseries.csv")
+    with pytest.raises(sbhm.InputError, match=r"case a/timeseries.csv: excitation 'sine:amplitude=1': sine needs frequency="):
+        parse_case_spec("a/timeseries.csv:sine:amplitude=1", base_dir=tmp_path)
+    sine_case = parse_case_spec("a/timeseries.csv:sine:amplitude=1,frequency=4", base_dir=tmp_path)
+    assert sine_case.excitation.excitation == sbhm.sine(1.0, 4.0)
+
+
+def test_case_files_in_toml(tmp_path: Path, references) -> None:  # type: ignore[no-untyped-def]
+    references[0].to_csv(tmp_path / "ref5.csv")
+    (tmp_path / "sub").mkdir()
+    references[1].to_csv(tmp_path / "sub" / "ref5.csv")
+    toml = tmp_path / "cases.toml"
+    toml.write_text(
+        '[[case]]\nspec = "ref5.csv:upthrow:peak_velocity=5"\nchannels = ["lumbar"]\n\n'
+        '[[case]]\nreference = "sub/ref5.csv"\nexcitation = { kind = "upthrow", peak_velocity = 10 }\n'
+        'units = { lumbar = "N" }\n'
+    )
+    specs = read_cases_toml(toml)
+    assert [s.name for s in specs] == [None, None] and specs[0].channels == ["lumbar"]
+    cases = load_cases_toml(toml)
+    assert [c.name for c in cases] == [f"{tmp_path.name}/ref5", "sub/ref5"]
+    assert list(cases[0].channels) == ["lumbar"] and list(cases[1].channels) == ["lumbar", "buttock"]
+    assert cases[1].excitation_spec == "upthrow:peak_velocity=10"
+    np.testing.assert_array_equal(cases[1].excitation.a, sbhm.upthrow(10.0).a)
+    for body, match in (
+        ('[[case]]\nspec = "ref5.csv:upthrow"\nexcitation = "none"\n', "either spec or reference and excitation"),
+        ('[[case]]\nreference = "ref5.csv"\n', "has no spec"),
+        ('[[case]]\nfile = 3\n', "unknown key 'file'"),
+        ('[[case]]\nspec = "ref5.csv:upthrow"\ntension_positive = "yes"\n', "tension_positive must be true or false"),
+        ('[[case]]\nreference = "ref5.csv"\nexcitation = { kind = "halfsine", peak = 3 }\n', "halfsine needs duration="),
+        ('case = 3\n', "needs at least one"),
+    ):
+        toml.write_text(body)
+        with pytest.raises(sbhm.InputError, match=match):
+            load_cases_toml(toml)
 
 
 def test_constraint_report_covers_every_fitted_element(clean_fit, default) -> None:  # type: ignore[no-untyped-def]

@@ -405,7 +405,8 @@ def default_names(paths: Sequence[str | Path], taken: Sequence[str] = ()) -> lis
 
     while True:
         names = [candidate(i) for i in range(len(parts))]
-        clash = [i for i, n in enumerate(names) if names.count(n) > 1 or n in reserved]
+        clash = [i for i, n in enumerate(names)
+                 if n in reserved or any(names[j] == n and parts[j] != parts[i] for j in range(len(parts)))]
         grow = [i for i in clash if depth[i] < len(parts[i]) - 1]
         if not grow:
             break
