@@ -101,12 +101,17 @@ def test_assess_command_units_and_sign(tmp_path: Path) -> None:
     flipped = value("--unit", "kN", "--tension-positive")
     assert flipped["neck_tension"]["value"] == pytest.approx(5000.0, rel=1e-4)
     assert flipped["lumbar_compression"]["value"] == 0.0
-    g_path = _csv(tmp_path / "seat.csv", "time,a_g", list(zip(t, f_kn)))
-    in_g = runner.invoke(app, ["assess", "--input", str(g_path), "--kind", "acceleration", "--unit", "g", "--json"])
-    in_ms2 = runner.invoke(app, ["assess", "--input", str(g_path), "--kind", "acceleration", "--json"])
+    # a header without a unit: --unit g scales by standard gravity (9.80665 m/s^2, exact)
+    bare = _csv(tmp_path / "seat.csv", "time,a", list(zip(t, f_kn)))
+    in_g = runner.invoke(app, ["assess", "--input", str(bare), "--kind", "acceleration", "--unit", "g", "--json"])
+    in_ms2 = runner.invoke(app, ["assess", "--input", str(bare), "--kind", "acceleration", "--json"])
     dri_g = json.loads(in_g.stdout)["criteria"]["dri"]["value"]
     dri_ms2 = json.loads(in_ms2.stdout)["criteria"]["dri"]["value"]
     assert dri_g == pytest.approx(9.80665 * dri_ms2, rel=1e-9)  # DRI is linear in the input
+    # the unit in the header (a_g) is read from the file, as --unit g would give it
+    suffixed = _csv(tmp_path / "seat_g.csv", "time,a_g", list(zip(t, f_kn)))
+    from_header = runner.invoke(app, ["assess", "--input", str(suffixed), "--kind", "acceleration", "--json"])
+    assert json.loads(from_header.stdout)["criteria"]["dri"]["value"] == pytest.approx(dri_g, rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -134,3 +139,82 @@ def test_assess_command_bad_input(tmp_path: Path, content: str, args: list[str])
     assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
     assert "Traceback" not in result.output
     assert not out.exists()
+
+
+# --------------------------------------------------------------------------- units from the header
+
+
+def _pulse(peak: float, width: float, dt: float = 5e-5, end: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
+    """A half-sine ``peak * sin(pi (t - 0.01) / width)`` from t = 10 ms, zero elsewhere."""
+    t = np.arange(0.0, end + 1e-12, dt)
+    on = (t > 0.01) & (t < 0.01 + width)
+    return t, np.where(on, peak * np.sin(np.pi * (t - 0.01) / width), 0.0)
+
+
+def test_assess_reads_g_from_the_header_hic_fails(tmp_path: Path) -> None:
+    """The new user's case: ``time [s],head [g]`` is HIC15 ~ 770 (FAIL), not 2.6 (pass).
+
+    A 120 g, 15 ms half-sine: its mean over the pulse is 2 * 120 / pi = 76.4 g, so HIC15
+    >= 0.015 * 76.4**2.5 = 765 > 700 (FMVSS 208); read as m/s^2 it would be 9.80665**2.5 =
+    301 times smaller. The library on the same record in SI is the exact reference."""
+    t, a_g = _pulse(120.0, 0.015)
+    path = _csv(tmp_path / "head.csv", "time [s],head [g]", list(zip(t, a_g)))
+    res = runner.invoke(app, ["assess", "--input", str(path), "--kind", "acceleration", "--no-filter", "--json"])
+    assert res.exit_code == 0, res.output
+    hic = json.loads(res.stdout)["criteria"]["hic15"]
+    expected = assess_signal(t, a_g * sbhm.GRAVITY, "acceleration", filter=False).criteria["hic15"].value
+    assert hic["value"] == pytest.approx(expected, rel=1e-12)
+    assert hic["value"] >= 0.015 * (2 * 120 / np.pi) ** 2.5 * (1 - 1e-3)
+    assert hic["passed"] is False
+
+
+@pytest.mark.parametrize("header,scale", [("time [s],lumbar [kN]", 1.0), ("time (ms),lumbar (kN)", 1e3), ("time_s,lumbar_kN", 1.0)])
+def test_assess_reads_kN_and_ms_from_the_header(tmp_path: Path, header: str, scale: float) -> None:
+    """``lumbar [kN]`` at 33 kN is 33 000 N, a FAIL against 6 672 N (14 CFR 25.562), not 33 N."""
+    t, f_kn = _pulse(33.0, 0.02)
+    path = _csv(tmp_path / "lumbar.csv", header, list(zip(t * scale, f_kn)))
+    res = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--no-filter", "--json"])
+    assert res.exit_code == 0, res.output
+    lumbar = json.loads(res.stdout)["criteria"]["lumbar_compression"]
+    assert lumbar["value"] == pytest.approx(33_000.0, rel=1e-6)
+    assert lumbar["passed"] is False
+    assert res.stderr == ""  # every unit came from the header: nothing assumed
+
+
+@pytest.mark.parametrize(
+    "header,args,words",
+    [
+        ("time [s],lumbar [kN]", ["--unit", "N"], ("header says 'kN'", "--unit says 'N'")),
+        ("time [s],lumbar [furlong]", [], ("unknown unit 'furlong'",)),
+        ("time [fortnight],lumbar [kN]", [], ("unknown unit 'fortnight'",)),
+        ("time [s],lumbar [g]", [], ("force", "'g'")),
+    ],
+    ids=["contradicts", "unknown", "unknown-time", "wrong-quantity"],
+)
+def test_assess_header_unit_errors(tmp_path: Path, header: str, args: list[str], words: tuple[str, ...]) -> None:
+    t, f_kn = _pulse(3.0, 0.02)
+    path = _csv(tmp_path / "in.csv", header, list(zip(t, f_kn)))
+    out = tmp_path / "o"
+    res = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", *args, "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+    assert not out.exists()
+
+
+def test_assess_says_which_unit_it_assumed(tmp_path: Path) -> None:
+    t, f = _pulse(3000.0, 0.02)
+    path = _csv(tmp_path / "in.csv", "time,lumbar", list(zip(t, f)))
+    table = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--no-filter"])
+    assert table.exit_code == 0, table.output
+    notes = [ln for ln in table.stdout.splitlines() if ln.startswith("note: ")]
+    assert "note: in.csv: column 'time' has no unit; read as s (time)" in notes
+    assert "note: in.csv: column 'lumbar' has no unit; read as N (force)" in notes
+    as_json = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--no-filter", "--json"])
+    assert as_json.exit_code == 0
+    json.loads(as_json.stdout)  # stdout stays pure JSON; the notes go to stderr
+    assert "column 'lumbar' has no unit; read as N (force)" in as_json.stderr
+    given = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--no-filter", "--unit", "kN"])
+    assert "column 'lumbar'" not in given.stdout and "column 'time'" in given.stdout  # --unit is not assumed

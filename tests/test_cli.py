@@ -66,7 +66,7 @@ def test_help(runner: CliRunner, args: list[str]) -> None:
 
 def test_simulate_help_states_units(runner: CliRunner) -> None:
     text = " ".join(run(runner, "simulate", "--help").stdout.split())
-    for unit in ("m/s", "N/m", "N s/m", "m/s^2", "Hz", "in s", "kg"):
+    for unit in ("[m/s]", "[N/m]", "[N s/m]", "[m/s^2]", "[Hz]", "[s]", "[kg]"):
         assert unit in text, unit
 
 

@@ -52,7 +52,7 @@ def test_calibrate_recovers_and_compare_predicts(refs: Path, tmp_path: Path) -> 
     assert len(data["provenance"]["cases"]) == 2
     fitted = sbhm.load_model(out)
     # the unseen 7.5 m/s case is predicted within 2 % peak lumbar force
-    cmp = runner.invoke(app, ["compare", "--model", str(out), "--reference", f"{refs}/ref7.5.csv:upthrow:7.5",
+    cmp = runner.invoke(app, ["compare", "--model", str(out), "--case", f"{refs}/ref7.5.csv:upthrow:7.5",
                               "--channels", "lumbar", "--json"])
     assert cmp.exit_code == 0, cmp.output
     score = json.loads(cmp.stdout)["scores"][0]
@@ -96,7 +96,7 @@ def test_unmatchable_reference_is_an_honest_failure(tmp_path: Path) -> None:
         ["calibrate", "--model", "sbhm", "--case", "REF5_NOEXC", "--out", "OUT"],
         ["calibrate", "--model", "sbhm", "--case", "REF5", "--units", "lumbar", "--out", "OUT"],
         ["calibrate", "--model", "nope", "--case", "REF5", "--out", "OUT"],
-        ["compare", "--model", "sbhm", "--reference", "REF5", "--channels", "knee"],
+        ["compare", "--model", "sbhm", "--case", "REF5", "--channels", "knee"],
         ["compare", "--model", "sbhm", "--cases", "BADTOML"],
     ],
     ids=["no-case", "starts", "missing-file", "no-excitation", "units", "model", "channel", "toml"],

@@ -19,10 +19,12 @@ def test_modes_json_keys_and_values() -> None:
     result = runner.invoke(app, ["modes", "--model", "boileau-rakheja-1998", "--seat", "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert set(data) == {"model", "natural_frequencies_hz", "damped", "mode_shapes"}
-    assert all(set(d) == {"frequency_hz", "damping_ratio"} for d in data["damped"])
-    expected = sbhm.modes(sbhm.load_model("boileau-rakheja-1998", seat=True)).natural_frequencies_hz
-    np.testing.assert_allclose(data["natural_frequencies_hz"], expected)
+    modes = sbhm.modes(sbhm.load_model("boileau-rakheja-1998", seat=True))
+    assert data == json.loads(json.dumps(modes.to_dict()))  # the library's JSON, not the CLI's own
+    assert set(data) == {"model", "at", "natural_frequencies_hz", "damped", "overdamped", "mode_shapes"}
+    assert all(set(d) == {"frequency_hz", "natural_frequency_hz", "damping_ratio"} for d in data["damped"])
+    assert all(set(d) == {"decay_rate_1_s", "time_constant_s"} for d in data["overdamped"])
+    np.testing.assert_allclose(data["natural_frequencies_hz"], modes.natural_frequencies_hz)
     assert set(data["mode_shapes"]) == {"seat", "pelvis", "lower_torso", "upper_torso", "head"}
 
 
@@ -38,11 +40,12 @@ def test_response_json_keys_and_grid(quantity: str) -> None:
     )
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert set(data) == {"model", "quantity", "frequency_hz", "magnitude", "phase_deg", "peak"}
+    assert set(data) == {"model", "quantity", "at", "node", "unit", "frequency_hz", "magnitude", "phase_deg", "peak"}
     assert set(data["peak"]) == {"frequency_hz", "magnitude"}
     np.testing.assert_allclose(data["frequency_hz"], np.linspace(1, 11, 11))  # linear grid by default
     direct = sbhm.frequency_response(sbhm.load_model("wan-schimmels-1995"), np.linspace(1, 11, 11), quantity)
     np.testing.assert_allclose(data["magnitude"], direct.magnitude)
+    assert data == json.loads(json.dumps(direct.to_dict()))  # the library's JSON, not the CLI's own
 
 
 def test_response_log_grid_and_all_models_with_files(tmp_path: Path) -> None:

@@ -55,6 +55,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from sbhm._checks import finite
 from sbhm.errors import InputError
 from sbhm.model import BASE, Model
 from sbhm.solvers.static import static_equilibrium, tangent_matrices
@@ -305,7 +306,9 @@ class Modes:
         mode, each signed so that its largest component is positive.
     damped : tuple[DampedMode, ...]
         One entry per complex-conjugate pair (the one with ``Im > 0``) and per real
-        eigenvalue of the damped system, sorted by ``natural_frequency_hz``.
+        eigenvalue of the damped system: the oscillatory modes first, sorted by their
+        damped frequency ``frequency_hz``, then the real (overdamped) roots sorted by
+        their decay rate. :attr:`oscillatory` and :attr:`overdamped` split them.
     """
 
     model: str
@@ -320,8 +323,24 @@ class Modes:
         """Mode-shape components by node name: ``mode_shapes["head"][k]`` in mode ``k``."""
         return {n: self.shapes[i].copy() for i, n in enumerate(self.nodes)}
 
+    @property
+    def oscillatory(self) -> tuple[DampedMode, ...]:
+        """The damped modes that oscillate (one per conjugate pair), by ``frequency_hz``."""
+        return tuple(d for d in self.damped if d.oscillatory)
+
+    @property
+    def overdamped(self) -> tuple[DampedMode, ...]:
+        """The real eigenvalues (overdamped motion, no oscillation), each once, by decay
+        rate ``-Re lambda`` [1/s]."""
+        return tuple(d for d in self.damped if not d.oscillatory)
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: ``model, at, natural_frequencies_hz, damped, mode_shapes``."""
+        """JSON-ready: ``model, at, natural_frequencies_hz, damped, overdamped, mode_shapes``.
+
+        ``damped`` lists the oscillatory modes by frequency (``frequency_hz`` [Hz] damped,
+        ``natural_frequency_hz`` [Hz], ``damping_ratio`` [-]); ``overdamped`` the real
+        roots by decay rate (``decay_rate_1_s`` = ``-lambda`` [1/s] and
+        ``time_constant_s`` = its inverse [s], ``None`` for a zero root)."""
         return {
             "model": self.model,
             "at": self.at,
@@ -332,7 +351,14 @@ class Modes:
                     "natural_frequency_hz": d.natural_frequency_hz,
                     "damping_ratio": d.damping_ratio,
                 }
-                for d in self.damped
+                for d in self.oscillatory
+            ],
+            "overdamped": [
+                {
+                    "decay_rate_1_s": -d.eigenvalue.real,
+                    "time_constant_s": -1.0 / d.eigenvalue.real if d.eigenvalue.real != 0.0 else None,
+                }
+                for d in self.overdamped
             ],
             "mode_shapes": {n: v.tolist() for n, v in self.mode_shapes.items()},
         }
@@ -383,7 +409,8 @@ def modes(model: Model | LinearModel, *, at: At | None = None) -> Modes:
                 shape={name: complex(x[i].real, 0.0 if is_real else x[i].imag) for i, name in enumerate(lin.nodes)},
             )
         )
-    damped.sort(key=lambda d: (d.natural_frequency_hz, d.frequency_hz))
+    # oscillatory modes by damped frequency, then the real roots by decay rate
+    damped.sort(key=lambda d: (not d.oscillatory, d.frequency_hz if d.oscillatory else -d.eigenvalue.real))
     for arr in (freqs, phi):
         arr.setflags(write=False)
     return Modes(lin.model, lin.at, lin.nodes, freqs, phi, tuple(damped))
@@ -442,6 +469,27 @@ class FrequencyResponse:
             "phase_deg": self.phase_deg.tolist(),
             "peak": {"frequency_hz": self.peak_frequency_hz, "magnitude": self.peak_magnitude},
         }
+
+
+#: most points :func:`frequency_grid` makes
+MAX_POINTS = 100_000
+
+
+def frequency_grid(fmin: float, fmax: float, points: int = 200, *, log: bool = False) -> np.ndarray:
+    """A frequency grid [Hz] from ``fmin`` to ``fmax`` (both included), ``points`` long,
+    evenly spaced (``log=False``) or logarithmically spaced (``log=True``).
+
+    ``0 < fmin < fmax``, both finite; ``2 <= points <=`` :data:`MAX_POINTS`; anything else
+    raises :class:`InputError` naming the field."""
+    lo = finite("fmin [Hz]", fmin, minimum=0.0, strict=True)
+    hi = finite("fmax [Hz]", fmax, minimum=0.0, strict=True)
+    if not hi > lo:
+        raise InputError(f"fmax [Hz] must be above fmin = {lo:g} Hz, got {hi:g}")
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or not 2 <= points <= MAX_POINTS:
+        raise InputError(f"points must be a whole number from 2 to {MAX_POINTS}, got {points!r}")
+    grid = np.geomspace(lo, hi, int(points)) if log else np.linspace(lo, hi, int(points))
+    grid[0], grid[-1] = lo, hi  # exact ends
+    return grid
 
 
 def _grid(frequency_hz: Any) -> np.ndarray:
@@ -556,9 +604,11 @@ __all__ = [
     "DampedMode",
     "FrequencyResponse",
     "LinearModel",
+    "MAX_POINTS",
     "Modes",
     "QUANTITIES",
     "apparent_mass",
+    "frequency_grid",
     "frequency_response",
     "impedance",
     "linearise",

@@ -46,6 +46,7 @@ def plot_characteristics(model: "Model", deflection_range: float = 0.05) -> "Fig
     fig, axes = _figure(max(1, len(tabulated)), 2.2)
     for ax, el in zip(axes, tabulated):
         spring = el.law.spring  # type: ignore[union-attr]
+        assert isinstance(spring, (TabulatedForce, TabulatedStiffness))  # the filter above
         lo = min(spring.deflection[0], -0.2 * max(spring.deflection))
         hi = max(spring.deflection[-1], 0.0)
         x = np.linspace(lo, hi, 400)
@@ -60,12 +61,16 @@ def plot_characteristics(model: "Model", deflection_range: float = 0.05) -> "Fig
     return fig
 
 
-def plot_responses(responses: list) -> "Figure":  # type: ignore[type-arg]
+def plot_responses(responses: list, *, log: bool = False) -> "Figure":  # type: ignore[type-arg]
     """Magnitude and phase [deg] of :class:`sbhm.frequency.FrequencyResponse` objects
-    against frequency [Hz], one line per response (e.g. every built-in model)."""
+    against frequency [Hz], one line per response (e.g. every built-in model); ``log``
+    draws the frequency axis logarithmic (for a grid from ``frequency_grid(..., log=True)``)."""
     import numpy as np
 
     fig, (mag, phase) = _figure(2, 2.6)
+    if log:
+        for ax in (mag, phase):
+            ax.set_xscale("log")
     for r in responses:
         label = f"{r.model} ({r.at})"
         mag.plot(r.frequency_hz, r.magnitude, lw=1.4, label=label)
