@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,6 +19,13 @@ from sbhm.cli import app
 
 SHORT = ["--duration", "0.05"]  # 5 000 Euler steps: keeps the file fast
 PEAK_KEYS = {"initial_N", "max_compression_N", "t_max_compression_s", "max_tension_N", "t_max_tension_s"}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def compiled() -> None:
+    """The kernel compiled (or loaded from its cache) before any test that expects a quiet
+    stderr: a cold cache prints "compiling the solver (once)…" (tested below)."""
+    sbhm.simulate(sbhm.load_model("boileau-rakheja-1998"), sbhm.no_motion(), duration=1e-3, output_dt=None)
 
 
 @pytest.fixture(scope="module")
@@ -420,18 +428,101 @@ def test_unexpected_failure_is_one_line(runner: CliRunner, monkeypatch: pytest.M
 # --------------------------------------------------------------------------- as a process
 
 
+def _env() -> dict[str, str]:
+    """The environment, with this tree's sources first on the path (the test may run from
+    another folder, where a relative PYTHONPATH=src would not find them)."""
+    src = str(Path(sbhm.__file__).resolve().parents[1])
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (src, os.environ.get("PYTHONPATH")) if p)}
+
+
+def test_python_m_sbhm(tmp_path: Path) -> None:
+    proc = subprocess.run([sys.executable, "-m", "sbhm", "models", "--json"], capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path, env=_env())
+    assert proc.returncode == 0, proc.stderr
+    assert [m["name"] for m in json.loads(proc.stdout)] == list(sbhm.MODEL_NAMES)
+
+
 def test_python_m_sbhm_cli(tmp_path: Path) -> None:
     cmd = [sys.executable, "-m", "sbhm.cli", "simulate", "--model", "boileau-rakheja-1998", *SHORT, "--json"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path, env=_env())
     assert proc.returncode == 0, proc.stderr
     assert set(json.loads(proc.stdout)) == {"model", "solver", "sections", "elements"}
 
     bad = subprocess.run(
         [sys.executable, "-m", "sbhm.cli", "simulate", "--model", "sbhm", "--dt", "0.01", "--out", "run"],
-        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+        capture_output=True, text=True, timeout=120, cwd=tmp_path, env=_env(),
     )
     assert bad.returncode == 2
     assert bad.stderr.startswith("error: dt = 0.01 s is above the stability bound")
     assert "largest stable step" in bad.stderr
     assert len(bad.stderr.splitlines()) == 1 and bad.stdout == ""
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- the first compile
+
+
+class _Index:
+    def __init__(self, entries: dict) -> None:  # type: ignore[type-arg]
+        self.entries = entries
+
+    def _load_index(self) -> dict:  # type: ignore[type-arg]
+        return self.entries
+
+
+class _Cache:
+    def __init__(self, entries: dict) -> None:  # type: ignore[type-arg]
+        self._cache_file = _Index(entries)
+
+
+class _Dispatcher:
+    """What the notice reads of a numba dispatcher: its overloads and its cache index."""
+
+    def __init__(self, overloads: dict, index: dict) -> None:  # type: ignore[type-arg]
+        self.overloads = overloads
+        self._cache = _Cache(index)
+
+
+def test_is_cached_reads_overloads_and_the_index() -> None:
+    from sbhm.cli.compile_notice import is_cached
+
+    assert not is_cached(_Dispatcher({}, {}))  # never compiled, no (current) index on disk
+    assert is_cached(_Dispatcher({"sig": object()}, {}))  # compiled in this process
+    assert is_cached(_Dispatcher({}, {"sig": "entry"}))  # an index for the current source
+    assert is_cached(object())  # not a numba dispatcher: never stop a run over a notice
+
+
+def test_cold_cache_says_compiling_once(runner: CliRunner, monkeypatch: pytest.MonkeyPatch) -> None:
+    import sbhm.cli.compile_notice as notice
+
+    monkeypatch.setattr(notice, "is_cached", lambda dispatcher: False)  # as after a fresh install
+    result = run(runner, "simulate", "-m", "boileau-rakheja-1998", *SHORT, "--json")
+    ok(result)
+    assert result.stderr.splitlines() == [notice.MESSAGE] == ["compiling the solver (once)…"]
+    json.loads(result.stdout)  # stdout keeps the JSON alone
+
+
+def test_warm_cache_says_nothing(runner: CliRunner) -> None:
+    from sbhm.cli.compile_notice import cold_entry_points
+
+    ok(run(runner, "simulate", "-m", "boileau-rakheja-1998", *SHORT, "--json"))  # compiled (or loaded) now
+    assert cold_entry_points("euler") == []
+    result = run(runner, "simulate", "-m", "boileau-rakheja-1998", *SHORT, "--json")
+    ok(result)
+    assert result.stderr == ""
+
+
+def test_cold_cache_is_detected_without_compiling(tmp_path: Path) -> None:
+    """In a fresh process with an empty numba cache every entry point is cold, and asking
+    compiles nothing (the dispatchers stay without overloads; it takes well under a second
+    of work, not the compile's tens of seconds; not timed here)."""
+    code = (
+        "from sbhm.cli.compile_notice import cold_entry_points, ENTRY_POINTS\n"
+        "import sbhm.solvers.kernel as k\n"
+        "cold = cold_entry_points('rk4')\n"
+        "print(cold, [bool(getattr(k, n).overloads) for n in ENTRY_POINTS['rk4']])\n"
+    )
+    env = {**_env(), "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "['run_rk4', 'static_newton'] [False, False]"

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 import sbhm
 from sbhm.cli import app
-from sbhm.elements import TabulatedStiffness
+from sbhm.elements import SpringDamper, TabulatedStiffness
 
 runner = CliRunner()
 
@@ -24,10 +24,12 @@ def refs(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("refs")
     model = sbhm.load_model("sbhm")
     el = model.element("lumbar")
-    k = list(el.law.spring.stiffness)
+    law = el.law
+    assert isinstance(law, SpringDamper) and isinstance(law.spring, TabulatedStiffness)
+    k = list(law.spring.stiffness)
     k[-3:] = [1.3 * x for x in k[-3:]]
     truth = model.with_element(
-        dataclasses.replace(el, law=dataclasses.replace(el.law, spring=TabulatedStiffness(el.law.spring.deflection, tuple(k))))
+        dataclasses.replace(el, law=dataclasses.replace(law, spring=TabulatedStiffness(law.spring.deflection, tuple(k))))
     )
     for v in (5, 10, 7.5):
         sbhm.simulate(truth, sbhm.upthrow(peak_velocity=v), duration=0.12, output_dt=1e-4).save(folder / f"ref{v:g}.csv")
@@ -111,3 +113,109 @@ def test_calibration_bad_input(refs: Path, tmp_path: Path, args: list[str]) -> N
     lines = result.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
     assert not (tmp_path / "fitted.json").exists()
+
+
+# --------------------------------------------------------------------------- cases, --out, progress
+
+
+@pytest.fixture(scope="module")
+def runs(refs: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """Two references written by `simulate --out` into a/ and b/: both are timeseries.csv."""
+    folder = tmp_path_factory.mktemp("runs")
+    for sub, v in (("a", "5"), ("b", "10")):
+        (folder / sub).mkdir()
+        (folder / sub / "timeseries.csv").write_bytes((refs / f"ref{v}.csv").read_bytes())
+    return folder / "a" / "timeseries.csv", folder / "b" / "timeseries.csv"
+
+
+def test_two_timeseries_csv_get_unique_names(runs: tuple[Path, Path]) -> None:
+    a, b = runs
+    result = runner.invoke(app, ["compare", "--model", "sbhm", "--case", f"{a}:upthrow:5", "--case", f"{b}:upthrow:10",
+                                 "--channels", "lumbar", "--json"])
+    assert result.exit_code == 0, result.output
+    assert [s["case"] for s in json.loads(result.stdout)["scores"]] == ["a/timeseries", "b/timeseries"]
+
+
+def test_case_names_given_on_the_command_line(runs: tuple[Path, Path], tmp_path: Path) -> None:
+    a, b = runs
+    out = tmp_path / "cmp"
+    result = runner.invoke(app, ["compare", "--model", "sbhm", "--case", f"five={a}:upthrow:5",
+                                 "--case", f"ten={b}:upthrow:peak_velocity=10", "--channels", "lumbar", "--json",
+                                 "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert [s["case"] for s in data["scores"]] == ["five", "ten"]
+    assert sorted(p.name for p in out.iterdir()) == ["scores.json", "scores.png"]
+    assert json.loads((out / "scores.json").read_text()) == data
+    assert result.stderr.startswith("wrote ")
+
+
+def test_split_case() -> None:
+    from sbhm.cli.calibrate import split_case
+
+    assert split_case("five=ref.csv:upthrow:5") == ("five", "ref.csv:upthrow:5")
+    assert split_case("ref.csv:upthrow:peak_velocity=5") == (None, "ref.csv:upthrow:peak_velocity=5")
+    assert split_case("5 m/s=runs/a.csv:halfsine:peak=1,duration=0.01") == ("5 m/s", "runs/a.csv:halfsine:peak=1,duration=0.01")
+
+
+@pytest.mark.parametrize("target", ["missing-folder/fitted.json", "is-a-folder"])
+def test_calibrate_checks_out_before_the_fit(refs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, target: str) -> None:
+    import sbhm.calibration
+
+    def no_fit(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise AssertionError("the fit ran before --out was checked")
+
+    monkeypatch.setattr(sbhm.calibration, "fit", no_fit)
+    (tmp_path / "is-a-folder").mkdir()
+    out = tmp_path / target
+    result = runner.invoke(app, ["calibrate", "--model", "sbhm", "--case", f"{refs}/ref5.csv:upthrow:5", "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: --out "), result.stderr
+    assert ".partial" not in lines[0]
+
+
+def _progress(stage: str, start: int, starts: int, iteration: int, cost: float):  # type: ignore[no-untyped-def]
+    from sbhm.calibration import FitProgress
+
+    return FitProgress(stage, start, starts, iteration, 10 * iteration + start, cost, cost)
+
+
+def _feed(display, starts: int, iterations: int) -> None:  # type: ignore[no-untyped-def]
+    """The callbacks of fit(): per start "start" then its iterations, then one "done"."""
+    cost = 1.0
+    for s in range(1, starts + 1):
+        display(_progress("start", s, starts, 0, cost))
+        for i in range(1, iterations + 1):
+            cost *= 0.5
+            display(_progress("iteration", s, starts, i, cost))
+    display(_progress("done", starts, starts, iterations, cost))
+
+
+def test_progress_plain_lines_off_a_terminal(capsys: pytest.CaptureFixture[str]) -> None:
+    """Off a terminal: a line per start begun and ended (not one per iteration), numbered
+    1/2 and 2/2 (they read "start 2/1" before)."""
+    from sbhm.cli.calibrate import FitDisplay
+
+    with FitDisplay(live=False) as display:
+        _feed(display, starts=2, iterations=50)
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 5, lines
+    assert lines[0].startswith("start 1/2 · cost 1")
+    assert lines[1].startswith("start 1/2 done · 50 iterations")
+    assert lines[2].startswith("start 2/2 · cost")
+    assert lines[3].startswith("start 2/2 done · 50 iterations")
+    assert lines[4].startswith("fit done")
+    assert not any("2/1" in ln or "3/2" in ln for ln in lines)
+
+
+def test_progress_one_live_display_a_bar_per_start() -> None:
+    from sbhm.cli.calibrate import FitDisplay
+
+    with FitDisplay(live=True) as display:
+        _feed(display, starts=3, iterations=4)
+        tasks = display.progress.tasks
+        assert [t.fields["which"] for t in tasks] == ["1/3", "2/3", "3/3"]
+        assert all(t.finished for t in tasks)
+        assert all("cost" in t.fields["status"] for t in tasks)
+        assert "iteration 4" in tasks[-1].fields["status"]
