@@ -150,14 +150,6 @@ def test_case_names_given_on_the_command_line(runs: tuple[Path, Path], tmp_path:
     assert result.stderr.startswith("wrote ")
 
 
-def test_split_case() -> None:
-    from sbhm.cli.calibrate import split_case
-
-    assert split_case("five=ref.csv:upthrow:5") == ("five", "ref.csv:upthrow:5")
-    assert split_case("ref.csv:upthrow:peak_velocity=5") == (None, "ref.csv:upthrow:peak_velocity=5")
-    assert split_case("5 m/s=runs/a.csv:halfsine:peak=1,duration=0.01") == ("5 m/s", "runs/a.csv:halfsine:peak=1,duration=0.01")
-
-
 @pytest.mark.parametrize("target", ["missing-folder/fitted.json", "is-a-folder"])
 def test_calibrate_checks_out_before_the_fit(refs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, target: str) -> None:
     import sbhm.calibration
@@ -178,17 +170,18 @@ def test_calibrate_checks_out_before_the_fit(refs: Path, tmp_path: Path, monkeyp
 def _progress(stage: str, start: int, starts: int, iteration: int, cost: float):  # type: ignore[no-untyped-def]
     from sbhm.calibration import FitProgress
 
-    return FitProgress(stage, start, starts, iteration, 10 * iteration + start, cost, cost)
+    return FitProgress(stage, start, starts, iteration, 3 * iteration, 100, 10 * iteration + start, cost, cost)  # type: ignore[arg-type]
 
 
 def _feed(display, starts: int, iterations: int) -> None:  # type: ignore[no-untyped-def]
-    """The callbacks of fit(): per start "start" then its iterations, then one "done"."""
+    """The callbacks of fit(): per start "start", its iterations and "start_done", then "done"."""
     cost = 1.0
     for s in range(1, starts + 1):
         display(_progress("start", s, starts, 0, cost))
         for i in range(1, iterations + 1):
             cost *= 0.5
             display(_progress("iteration", s, starts, i, cost))
+        display(_progress("start_done", s, starts, iterations, cost))
     display(_progress("done", starts, starts, iterations, cost))
 
 
@@ -201,11 +194,11 @@ def test_progress_plain_lines_off_a_terminal(capsys: pytest.CaptureFixture[str])
         _feed(display, starts=2, iterations=50)
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 5, lines
-    assert lines[0].startswith("start 1/2 · cost 1")
-    assert lines[1].startswith("start 1/2 done · 50 iterations")
-    assert lines[2].startswith("start 2/2 · cost")
-    assert lines[3].startswith("start 2/2 done · 50 iterations")
-    assert lines[4].startswith("fit done")
+    assert lines[0].startswith("start 1/2 begins") and "cost 1" in lines[0]
+    assert lines[1].startswith("start 1/2 ended") and lines[1].endswith("· 50 iterations")
+    assert lines[2].startswith("start 2/2 begins")
+    assert lines[3].startswith("start 2/2 ended") and lines[3].endswith("· 50 iterations")
+    assert "fit done" in lines[4]
     assert not any("2/1" in ln or "3/2" in ln for ln in lines)
 
 
@@ -216,6 +209,16 @@ def test_progress_one_live_display_a_bar_per_start() -> None:
         _feed(display, starts=3, iterations=4)
         tasks = display.progress.tasks
         assert [t.fields["which"] for t in tasks] == ["1/3", "2/3", "3/3"]
-        assert all(t.finished for t in tasks)
+        assert all(t.finished for t in tasks)  # a bar per start, full once the start ended
         assert all("cost" in t.fields["status"] for t in tasks)
         assert "iteration 4" in tasks[-1].fields["status"]
+
+
+def test_progress_bar_fills_with_the_evaluation_budget() -> None:
+    from sbhm.cli.calibrate import FitDisplay
+
+    with FitDisplay(live=True) as display:
+        display(_progress("start", 1, 1, 0, 1.0))
+        display(_progress("iteration", 1, 1, 10, 0.5))  # 30 of 100 evaluations
+        (task,) = display.progress.tasks
+        assert task.completed == pytest.approx(0.3) and not task.finished

@@ -1,16 +1,14 @@
 """``sbhm calibrate`` and ``sbhm compare``: a model's tables fitted to reference runs, and a
 model scored against them (:mod:`sbhm.calibration`, docs/calibration.md).
 
-A case is ``[NAME=]REFERENCE.csv:EXCITATION`` (the grammar of
-:data:`sbhm.calibration.CASE_GRAMMAR`, with an optional name in front); cases without a
-name are named by their file stem, or, where two stems are the same (two runs written by
-``simulate --out`` are both ``timeseries.csv``), by their paths from the folder the files
-share. The fit's progress goes to stderr: one live display with a bar per start on a
-terminal, a line per start otherwise."""
+A case is ``[NAME=]REFERENCE.csv:EXCITATION`` (:data:`sbhm.calibration.CASE_GRAMMAR`);
+:func:`sbhm.calibration.load_cases` names the cases without a name, distinctly (two runs
+written by ``simulate --out`` are both ``timeseries.csv``: ``a/timeseries``,
+``b/timeseries``). The fit's progress goes to stderr: one live display with a bar per
+start on a terminal, a line per start begun and ended otherwise."""
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Optional, Sequence
@@ -20,8 +18,6 @@ import typer
 from sbhm.cli.compile_notice import announce_compile
 from sbhm.cli.options import CalibrateOptions, CaseOptions, CompareOptions, Solver
 from sbhm.cli.output import (
-    Writer,
-    check_file,
     check_folder,
     console,
     json_writer,
@@ -31,6 +27,7 @@ from sbhm.cli.output import (
     write_files,
     write_folder,
 )
+from sbhm.io import check_output_file
 
 if TYPE_CHECKING:  # pragma: no cover
     from sbhm.calibration import ChannelScore, FitProgress, ReferenceCase
@@ -46,43 +43,13 @@ UNITS_HELP = "Units the CSV headers lack, e.g. lumbar=kN,head.a=g (a unit in a h
 # --------------------------------------------------------------------------- cases
 
 
-def split_case(spec: str) -> tuple[Optional[str], str]:
-    """``"five=ref.csv:upthrow:5"`` -> ``("five", "ref.csv:upthrow:5")``; a spec with no
-    ``=`` before its first ``:`` has no name."""
-    head = spec.split(":", 1)[0]
-    if "=" in head:
-        name, _, rest = spec.partition("=")
-        return name.strip() or None, rest
-    return None, spec
-
-
-def default_names(specs: Sequence[str]) -> list[str]:
-    """Names for unnamed cases: the file stem, or the path from the shared folder (without
-    its suffix) where two stems are the same."""
-    from sbhm.calibration import parse_case
-
-    paths = [Path(os.path.abspath(parse_case(spec)[0])) for spec in specs]
-    stems = [p.stem for p in paths]
-    if len(set(stems)) == len(stems):
-        return stems
-    root = Path(os.path.commonpath([str(p.parent) for p in paths]))
-    return [p.relative_to(root).with_suffix("").as_posix() for p in paths]
-
-
 def load_cases(o: CaseOptions) -> "list[ReferenceCase]":
-    """The cases of ``--case`` (named or not) and ``--cases``."""
-    from sbhm.calibration import load_case, load_cases_toml
+    """The cases of ``--case`` and ``--cases``, read by the calibration library."""
+    from sbhm.calibration import load_cases as load
+    from sbhm.calibration import load_cases_toml
 
     o.check()
-    split = [split_case(spec) for spec in o.cases]
-    unnamed = [spec for name, spec in split if name is None]
-    defaults = iter(default_names(unnamed)) if unnamed else iter(())
-    units = o.unit_map()
-    cases = [
-        load_case(spec, channels=o.channel_list, units=units, tension_positive=o.tension_positive,
-                  name=name if name is not None else next(defaults))
-        for name, spec in split
-    ]
+    cases = load(list(o.cases), channels=o.channel_list, units=o.unit_map(), tension_positive=o.tension_positive) if o.cases else []
     if o.cases_file is not None:
         cases += load_cases_toml(o.cases_file)
     return cases
@@ -94,15 +61,16 @@ def load_cases(o: CaseOptions) -> "list[ReferenceCase]":
 class FitDisplay:
     """The fit's progress on stderr (a callback for :func:`sbhm.calibration.fit`).
 
-    On a terminal: one live rich display, a bar per start with its iteration, runs and
-    cost. Elsewhere (a pipe, a log file): a line when a start begins and when it ends."""
+    On a terminal: one live rich display, a bar per start filled to the share of its
+    evaluation budget used (:attr:`~sbhm.calibration.FitProgress.fraction`), with its
+    iteration, runs and cost. Elsewhere (a pipe, a log file): one line when a start begins
+    and one when it ends (:meth:`~sbhm.calibration.FitProgress.line`), not one per iteration."""
 
     def __init__(self, live: Optional[bool] = None) -> None:
         self.live = sys.stderr.isatty() if live is None else live
         self.out = console(stderr=True)
         self.progress: Any = None
         self.tasks: dict[int, Any] = {}
-        self.last: Optional["FitProgress"] = None
 
     def __enter__(self) -> "FitDisplay":
         if self.live:
@@ -114,7 +82,6 @@ class FitDisplay:
                 TextColumn("{task.fields[status]}"),
                 TimeElapsedColumn(),
                 console=self.out,
-                transient=False,
             )
             self.progress.start()
         return self
@@ -123,44 +90,20 @@ class FitDisplay:
         if self.progress is not None:
             self.progress.stop()
 
-    @staticmethod
-    def status(p: "FitProgress") -> str:
-        return f"iteration {p.iteration} · {p.runs} runs · cost {p.cost:.4g} (best {p.best_cost:.4g})"
-
     def __call__(self, p: "FitProgress") -> None:
-        previous, self.last = self.last, p
-        if p.stage == "start" and previous is not None and previous.stage != "done":
-            self._finish(previous)
-        if p.stage == "start":
-            self._begin(p)
-        elif p.stage == "done":
-            if previous is not None and previous.stage != "done":
-                self._finish(previous)
-            self._say(f"fit done · {p.runs} runs · best cost {p.best_cost:.4g}")
-        elif self.progress is not None and p.start in self.tasks:
-            self.progress.update(self.tasks[p.start], status=self.status(p))
-
-    def _begin(self, p: "FitProgress") -> None:
-        label = f"{p.start}/{p.starts}"
-        if self.progress is not None:
-            self.tasks[p.start] = self.progress.add_task("", total=None, which=label, status=f"cost {p.cost:.4g}")
-        else:
-            self._say(f"start {label} · cost {p.cost:.4g}")
-
-    def _finish(self, p: "FitProgress") -> None:
-        label = f"{p.start}/{p.starts}"
-        if self.progress is not None:
-            task = self.tasks.get(p.start)
-            if task is not None:
-                self.progress.update(task, total=1, completed=1, status=self.status(p))
-        else:
-            self._say(f"start {label} done · {p.iteration} iterations · {p.runs} runs · cost {p.cost:.4g} (best {p.best_cost:.4g})")
-
-    def _say(self, line: str) -> None:
-        if self.progress is not None:
-            self.progress.console.print(line, soft_wrap=True)
-        else:
-            self.out.print(line, soft_wrap=True)
+        if self.progress is None:
+            if p.stage == "start_done":
+                self.out.print(f"{p.line()} · {p.iteration} iterations", soft_wrap=True)
+            elif p.stage != "iteration":
+                self.out.print(p.line(), soft_wrap=True)
+            return
+        status = f"iteration {p.iteration} · {p.runs} runs · cost {p.cost:.4g} (best {p.best_cost:.4g})"
+        if p.stage == "done":
+            self.progress.console.print(p.line(), soft_wrap=True)
+            return
+        if p.start not in self.tasks:
+            self.tasks[p.start] = self.progress.add_task("", total=1.0, which=f"{p.start}/{p.starts}", status=status)
+        self.progress.update(self.tasks[p.start], completed=p.fraction, status=status)
 
 
 # --------------------------------------------------------------------------- calibrate
@@ -212,18 +155,19 @@ def run_calibrate(o: CalibrateOptions) -> None:
     import sbhm
     from sbhm.calibration import fit
 
-    check_file("--out", o.out)  # before the fit: it may take minutes
-    check_file("--plot", o.plot)
+    # the files first: the fit may take minutes (fit(out=) checks --out again and writes it)
+    check_output_file(o.out, "--out")
+    if o.plot is not None:
+        check_output_file(o.plot, "--plot")
     cases = load_cases(o.cases)
     base = sbhm.load_model(o.model)
     announce_compile(o.solver.value)
     with FitDisplay() as display:
-        cal = fit(base, cases, progress=display, **o.fit_arguments())
-    files: list[tuple[str, Path, Writer]] = [("--out", o.out, cal.save)]
+        cal = fit(base, cases, progress=display, out=o.out, **o.fit_arguments())
+    written = [o.out]
     if o.plot is not None:
         linear = sbhm.load_model("boileau-rakheja-1998", seat=True)
-        files.append(("--plot", o.plot, png_writer(lambda: cal.plot(linear_model=linear))))
-    written = write_files(files)
+        written += write_files([("--plot", o.plot, png_writer(lambda: cal.plot(linear_model=linear)))])
     if o.as_json:
         print_json(cal.to_dict())
     else:
@@ -309,10 +253,8 @@ __all__ = [
     "FitDisplay",
     "calibrate_command",
     "compare_command",
-    "default_names",
     "load_cases",
     "print_scores",
     "run_calibrate",
     "run_compare",
-    "split_case",
 ]

@@ -72,20 +72,6 @@ def check_folder(flag: str, out: Optional[Path]) -> None:
         raise InputError(f"{flag} {out}: {parent} is not a folder")
 
 
-def check_file(flag: str, path: Optional[Path]) -> None:
-    """Refuse an unusable output file before anything runs: its folder must exist and the
-    file, if it is there, must be a file that can be replaced."""
-    if path is None:
-        return
-    target = path.absolute()
-    if target.exists() and not target.is_file():
-        raise InputError(f"{flag} {path} exists and is not a file")
-    if not target.parent.is_dir():
-        raise InputError(f"{flag} {path}: the folder {target.parent} does not exist")
-    if not os.access(target.parent, os.W_OK):
-        raise InputError(f"{flag} {path}: the folder {target.parent} is not writable")
-
-
 def _existing_parent(out: Path) -> Path:
     parent = out.absolute().parent
     while not parent.exists():
@@ -177,7 +163,6 @@ def report_written(paths: Sequence[Path], *, as_json: bool) -> None:
 
 __all__ = [
     "Writer",
-    "check_file",
     "check_folder",
     "console",
     "json_writer",
