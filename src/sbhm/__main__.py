@@ -1,5 +1,5 @@
 """``python -m sbhm``: the command line (the same as the ``sbhm`` script)."""
 
-from sbhm.cli.app import main
+from sbhm.cli.application import main
 
 main()

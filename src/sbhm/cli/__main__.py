@@ -1,5 +1,5 @@
 """``python -m sbhm.cli``: the command line."""
 
-from sbhm.cli.app import main
+from sbhm.cli.application import main
 
 main()
