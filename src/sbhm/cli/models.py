@@ -8,27 +8,11 @@ from typing import TYPE_CHECKING, Any
 import typer
 
 from sbhm.cli.output import console, print_json
+from sbhm.elements import describe_law
 
 if TYPE_CHECKING:  # pragma: no cover
+    from sbhm.elements import Element
     from sbhm.model import Model
-
-#: how the fields of an element's ``to_dict()`` are shown: key -> (label, unit)
-SPRING_FIELDS = {
-    "k": ("k", "N/m"),
-    "deflection": ("deflection", "m"),
-    "force": ("force", "N"),
-    "stiffness": ("stiffness", "N/m"),
-}
-LAW_FIELDS = {
-    "damping": ("c", "N s/m"),
-    "gap": ("gap", "m"),
-    "slack": ("slack", "m"),
-    "stiffness": ("k_e", "N/m"),
-    "crush_force": ("F_c", "N"),
-    "stroke": ("s_max", "m"),
-    "bottoming_stiffness": ("k_b", "N/m"),
-}
-
 
 def models_command(
     as_json: bool = typer.Option(
@@ -57,25 +41,11 @@ def _describe_value(label: str, unit: str, value: Any) -> str:
     return f"{label} = {value}"
 
 
-def describe_element(d: dict[str, Any]) -> tuple[str, str]:
-    """(law, parameters with units) of an element's ``to_dict()`` form."""
-    kind = str(d.get("type", "?"))
-    parts: list[str] = []
-    law = kind
-    spring = d.get("spring")
-    if isinstance(spring, dict):
-        law = f"{kind} / {spring.get('law', '?')}"
-        for key, value in spring.items():
-            if key == "law":
-                continue
-            label, unit = SPRING_FIELDS.get(key, (key, ""))
-            parts.append(_describe_value(label, unit, value))
-    for key, value in d.items():
-        if key in ("name", "lower", "upper", "type", "spring", "after_settle"):
-            continue
-        label, unit = LAW_FIELDS.get(key, (key, ""))
-        parts.append(_describe_value(label, unit, value))
-    if d.get("after_settle"):
+def describe_element(element: "Element") -> tuple[str, str]:
+    """(law, parameters with units) of an element, from its law's declaration."""
+    law, rows = describe_law(element.law)
+    parts = [_describe_value(label, unit, value) for label, unit, value in rows]
+    if element.after_settle:
         parts.append("acts from t = 0 (after settling)")
     return law, "; ".join(parts)
 
@@ -101,9 +71,9 @@ def print_models(models: "list[Model]") -> None:
         elements.add_column("lower → upper")
         elements.add_column("law")
         elements.add_column("parameters")
-        for e in d["elements"]:
+        for e in model.elements:
             law, params = describe_element(e)
-            elements.add_row(e["name"], f"{e['lower']} → {e['upper']}", law, params)
+            elements.add_row(e.name, f"{e.lower} → {e.upper}", law, params)
         out.print(elements)
         sections = ", ".join(f"{name} = {' + '.join(els)}" for name, els in d["sections"].items())
         out.print(f"sections (force = sum of element forces [N]): {sections}")
