@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import sbhm
-from sbhm.criteria.iso2631 import weighting_response
+from sbhm.criteria.iso2631_1 import weighting_response
 from sbhm.ride import ride
 
 

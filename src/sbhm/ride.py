@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
 from sbhm._checks import finite
-from sbhm.criteria.iso2631 import VibrationMetrics, vibration_metrics
+from sbhm.criteria.iso2631_1 import VibrationMetrics, vibration_metrics
 from sbhm.errors import InputError
 from sbhm.excitation import Excitation, PiecewiseAcceleration
 from sbhm.model import BASE, Model

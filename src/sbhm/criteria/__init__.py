@@ -5,7 +5,9 @@
 * :mod:`sbhm.criteria.hic` — HIC15 / HIC36 (FMVSS 208).
 * :mod:`sbhm.criteria.limits` — lumbar and upper-neck axial force limits, and the shared
   :class:`Criterion`.
-* :mod:`sbhm.criteria.iso2631` — ISO 2631-1 weightings and metrics, ISO 2631-5 spine dose.
+* :mod:`sbhm.criteria.iso2631_1` — ISO 2631-1 weightings and metrics (a_w, MTVV, VDV, crest factor).
+* :mod:`sbhm.criteria.iso2631_5` — ISO 2631-5 spine model and dose (Dz, Dzd, Sd, R, P).
+* :mod:`sbhm.criteria.filtering` — the digital realisation both share.
 """
 
 from sbhm.criteria.cfc import (
@@ -27,7 +29,8 @@ from sbhm.criteria.dri import (
     dri,
 )
 from sbhm.criteria.hic import HIC15_LIMIT, HIC36_LIMIT, HicResult, hic, hic15, hic36
-from sbhm.criteria.iso2631 import SpineDose, VibrationMetrics, iso2631_5, vibration_metrics, weight, weighting_response
+from sbhm.criteria.iso2631_1 import VibrationMetrics, vibration_metrics, weight, weighting_response
+from sbhm.criteria.iso2631_5 import SpineDose, iso2631_5
 from sbhm.criteria.limits import (
     LUMBAR_COMPRESSION_LIMIT_N,
     NECK_COMPRESSION_LIMIT_N,
