@@ -7,11 +7,13 @@ formulas and parameters are those of ISO 2631-1:1997 Annex A / ISO 8041 (docs/cr
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 from scipy import signal as sps
 
+from sbhm.criteria.filtering import NotAtRestWarning, periodic_state
 from sbhm.criteria.iso2631_1 import (
     MIN_FS_WEIGHTING,
     running_rms,
@@ -125,8 +127,8 @@ def test_time_domain_weighting_matches_exact_response_for_sines(weighting, fs):
 
 
 def test_time_domain_error_grows_towards_nyquist_as_documented():
-    """The documented loss at fs = 250 Hz: about 15 % at 50 Hz (digital below analog), while
-    below 5 Hz it is tiny."""
+    """The sections at fs = 250 Hz themselves lose about 15 % at 50 Hz (digital below analog),
+    while below 5 Hz the loss is tiny; this is why weight() runs them at 1000 Hz or more."""
     fs = 250.0
     _, h = sps.sosfreqz(weighting_sos(fs, "k"), worN=[2.0, 50.0], fs=fs)
     ratio = np.abs(h) / np.abs(weighting_response([2.0, 50.0], "k"))
@@ -135,8 +137,9 @@ def test_time_domain_error_grows_towards_nyquist_as_documented():
 
 
 def test_chunked_filtering_equals_whole_record():
-    """Streaming use: sosfilt in chunks carrying zi gives the same output as one pass."""
-    fs = 500.0
+    """Streaming use: sosfilt in chunks carrying zi gives the same output as one pass. At
+    fs = 1000 Hz weight() runs weighting_sos(fs) on the record itself."""
+    fs = 1000.0
     rng = np.random.default_rng(1)
     x = rng.normal(size=5000)
     whole = weight(x, fs, "k", initial="zero")
@@ -149,16 +152,98 @@ def test_chunked_filtering_equals_whole_record():
     np.testing.assert_allclose(np.concatenate(parts), whole, rtol=0, atol=1e-12)
 
 
-def test_steady_start_rejects_an_offset_without_transient():
-    """initial='steady': a constant offset (gravity) changes nothing when the record starts at
-    rest; with initial='zero' the same offset produces a large start-up transient."""
-    fs = 1000.0
+def test_low_rate_filters_the_upsampled_record():
+    """Below 1000 Hz weight() is: upsample by L (resample_poly), run weighting_sos(L fs), keep
+    every L-th sample. At 500 Hz, L = 2; at 250 Hz, L = 4."""
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=3000)
+    for fs, factor in ((500.0, 2), (250.0, 4)):
+        up = sps.resample_poly(x, factor, 1, padtype="constant")
+        expected = sps.sosfilt(weighting_sos(fs * factor, "k"), up)[::factor]
+        np.testing.assert_allclose(weight(x, fs, "k", initial="zero"), expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("fs", [1000.0, 250.0, 400.0])
+def test_rest_start_rejects_an_offset_without_transient(fs):
+    """initial='rest': a constant offset (gravity) changes nothing when the record starts at
+    rest, also when the record is upsampled for the filtering (250 and 400 Hz: the offset is
+    taken out before the resampling); with initial='zero' the same offset produces a large
+    start-up transient. Quiet part checked: the first second, less, below 1000 Hz, the 10 input
+    samples before the onset that the zero-phase upsampling filter (half-length 10 samples)
+    lets the onset reach."""
     t = np.arange(int(5 * fs)) / fs
     s = np.where(t > 1.0, np.sin(2 * np.pi * 4.0 * (t - 1.0)), 0.0)
     g = 9.80665
+    quiet = int(fs) if fs >= 1000.0 else int(fs) - 10
     np.testing.assert_allclose(weight(s + g, fs, "k"), weight(s, fs, "k"), rtol=0, atol=1e-9)
-    assert np.max(np.abs(weight(s + g, fs, "k")[: int(fs)])) < 1e-9
-    assert np.max(np.abs(weight(s + g, fs, "k", initial="zero")[: int(fs)])) > 1.0
+    assert np.max(np.abs(weight(s + g, fs, "k")[:quiet])) < 1e-9
+    assert np.max(np.abs(weight(s + g, fs, "k", initial="zero")[:quiet])) > 1.0
+
+
+# --------------------------------------------------------------------------- ISO 8041-1 tolerance at every rate
+
+#: ISO 8041-1:2017 Table 4 (transition frequencies of Wk and Wd, 10^(k/10) Hz with k = -6, -2,
+#: 18, 22) and Table 5 (limits on the factor: +12 %/-11 % between ft2 and ft3, +26 %/-21 % in the
+#: skirts, +26 % and no lower limit outside), as transcribed by the phonometry library (the
+#: project has not seen the printed tables). Written out here, independently of the module.
+FT = (10 ** -0.6, 10 ** -0.2, 10 ** 1.8, 10 ** 2.2)
+
+
+def _iso8041_band(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    upper = np.where((f >= FT[1]) & (f <= FT[2]), 0.12, 0.26)
+    lower = np.where((f >= FT[1]) & (f <= FT[2]), -0.11, np.where((f > FT[0]) & (f < FT[3]), -0.21, -1.0))
+    return upper, lower
+
+
+def _multisine_gain(fs: float, freqs: np.ndarray, run) -> np.ndarray:
+    """|gain| at each of ``freqs`` of the system ``run(x, fs)``: a sum of unit cosines (random
+    phases) through it, 30 s, the first 12 s dropped (the 0.4 Hz high-pass transient has then
+    decayed to e^(-1.78·12) ≈ 5e-10), joint least squares on the rest, read at a rate >= 1 kHz."""
+    t = np.arange(int(30.0 * fs)) / fs
+    phase = np.random.default_rng(7).uniform(0, 2 * np.pi, freqs.size)
+    x = np.sum(np.cos(2 * np.pi * freqs[:, None] * t + phase[:, None]), axis=0)
+    y = run(x, fs)
+    step = max(1, int(fs // 1000))
+    keep = np.flatnonzero(t >= 12.0)[::step]
+    arg = 2 * np.pi * freqs[None, :] * t[keep, None] + phase[None, :]
+    coef, *_ = np.linalg.lstsq(np.hstack([np.cos(arg), np.sin(arg)]), y[keep], rcond=None)
+    return np.hypot(coef[: freqs.size], coef[freqs.size:])
+
+
+#: Every rate class weight() treats differently: the minimum 250 Hz (L = 4), rates that are not
+#: whole numbers, the edges of each factor (L = 4, 3, 2), 1000 Hz and above (L = 1).
+ACCEPTED_RATES = [250.0, 256.0, 333.3, 400.0, 499.9, 500.0, 512.0, 999.0, 1000.0, 1024.0, 2000.0, 4096.0]
+
+
+@pytest.mark.parametrize("weighting", ["k", "d"])
+@pytest.mark.parametrize("fs", ACCEPTED_RATES)
+def test_weighting_meets_iso8041_tolerance_at_every_accepted_rate(weighting, fs):
+    """The magnitude of weight() at the one-third-octave frequencies 10^(k/10) from 0.25 Hz (ft1)
+    up to 0.45 fs (the band the upsampling filter passes; 112 Hz at 250 Hz, past the 0.5–80 Hz
+    nominal range) and at most 400 Hz lies inside the ISO 8041-1 tolerance band around the
+    exact weighting. (Before the internal upsampling, fs = 250 Hz gave −16 %, −30 %, −58 % at
+    50, 63, 80 Hz.)"""
+    k = np.arange(-6, 27)
+    freqs = 10.0 ** (k / 10.0)
+    freqs = freqs[freqs < 0.45 * fs]
+    gain = _multisine_gain(fs, freqs, lambda x, rate: weight(x, rate, weighting))
+    ratio = gain / np.abs(weighting_response(freqs, weighting)) - 1.0
+    upper, lower = _iso8041_band(freqs)
+    bad = (ratio > upper) | (ratio < lower)
+    assert not bad.any(), list(zip(freqs[bad].round(2), ratio[bad].round(3)))
+
+
+def test_a_50_hz_sine_at_250_hz_has_the_weighted_rms():
+    """The issue's example: a unit 50 Hz sine sampled at 250 Hz has a_w = |Wk(50 Hz)|/√2 =
+    0.1738 m/s² (Table 3: 0.246); it gave 0.1469 (−15.5 %) before the upsampling. Within 2 %:
+    the measured loss of the chain at 50 Hz and 250 Hz is 1.2 % (upsampling filter and the
+    bilinear sections at 1 kHz together), rest start, 20 s so the onset is negligible."""
+    fs, f = 250.0, 50.0
+    t = np.arange(int(20 * fs)) / fs
+    m = vibration_metrics(np.sin(2 * np.pi * f * t), fs, "k", check_start=False)
+    exact = abs(complex(weighting_response(f, "k"))) / math.sqrt(2)
+    assert exact == pytest.approx(0.1738, abs=5e-5)
+    assert m.a_w == pytest.approx(exact, rel=0.02)
 
 
 def test_weighting_sampling_rate_refused():
@@ -199,10 +284,13 @@ def test_metrics_of_a_weighted_sine():
     small in a 60-s record). The MTVV does see the onset transient (the first windows lie
     slightly above the steady value), so the running r.m.s. is checked against the closed form
     after 3 s (5 whole periods per 1-s window) and the MTVV bounded by it; likewise the crest
-    factor."""
+    factor. A sine that starts at its first sample trips the start-up check (its slope is not
+    zero there), as documented: the check cannot tell an onset at sample 0 from a cut."""
     A, f, fs, T = 1.5, 5.0, 1000.0, 60.0
     t = np.arange(int(T * fs)) / fs
-    m = vibration_metrics(A * np.sin(2 * np.pi * f * t), fs, "k")
+    with pytest.warns(NotAtRestWarning, match="does not start at rest"):
+        m = vibration_metrics(A * np.sin(2 * np.pi * f * t), fs, "k")
+    assert len(m.warnings) == 1 and m.initial == "rest"
     aw = abs(complex(weighting_response(f, "k"))) * A
     assert m.a_w == pytest.approx(aw / math.sqrt(2), rel=0.01)
     steady = running_rms(m.weighted, fs)[int(3 * fs):]
@@ -251,8 +339,87 @@ def test_metrics_bad_input():
         vibration_metrics(x, fs, "k", tau=0.0)
     with pytest.raises(InputError, match="weighting"):
         vibration_metrics(x, fs, "z")
-    with pytest.raises(InputError, match="initial"):
+    with pytest.raises(InputError, match="initial must be 'rest', 'periodic' or 'zero'"):
         vibration_metrics(x, fs, "k", initial="warm")
+    with pytest.raises(InputError, match="initial"):
+        weight(x, fs, "k", initial="steady")  # the earlier name of "rest"
     # a zero signal: a_w = 0, crest factor undefined (NaN), no exception
     m = vibration_metrics(np.zeros(2000), fs, weighting=None)
     assert m.a_w == 0.0 and math.isnan(m.crest_factor)
+
+
+# --------------------------------------------------------------------------- start-up
+
+
+@pytest.mark.parametrize("fs", [1000.0, 250.0])
+def test_record_cut_mid_vibration_warns_and_periodic_start_is_exact(fs):
+    """A 1 Hz cosine (whole periods, 20 s) on top of gravity, Wd: the record starts at a peak,
+    in the middle of the motion. With initial='rest' the filter takes the past as held at the
+    first sample, and the start-up transient raises the MTVV by 14 % (measured) over the steady
+    value |Wd(1 Hz)|/√2 of the closed form: the check warns, and the sentence is in warnings.
+    With initial='periodic' the record is one period of the steady state, so a_w, MTVV and
+    VDV = |Wd|·(3T/8)^(1/4) are the closed forms: to 1e-6 at 1000 Hz (rounding of the state
+    solve), 1e-4 at 250 Hz (the periodic upsampling filter's ripple, measured 2e-5)."""
+    f, T, g = 1.0, 20.0, 9.80665
+    t = np.arange(int(T * fs)) / fs
+    x = np.cos(2 * np.pi * f * t) + g
+    w = abs(complex(weighting_response(f, "d")))
+    with pytest.warns(NotAtRestWarning, match="Wd weighting: the record does not start at rest"):
+        rest = vibration_metrics(x, fs, "d")
+    assert len(rest.warnings) == 1 and "initial='periodic'" in rest.warnings[0]
+    assert rest.mtvv > 1.10 * w / math.sqrt(2)
+    tol = 1e-6 if fs >= 1000.0 else 1e-4
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        per = vibration_metrics(x, fs, "d", initial="periodic")
+    assert per.warnings == () and per.initial == "periodic"
+    assert per.a_w == pytest.approx(w / math.sqrt(2), rel=tol)
+    assert per.mtvv == pytest.approx(w / math.sqrt(2), rel=tol)
+    assert per.vdv == pytest.approx(w * (3 * T / 8) ** 0.25, rel=tol)
+
+
+def test_records_that_start_at_rest_give_no_warning():
+    """Rest before the motion (gravity offset, 0.5 s of rest, then a burst or a shock), at 1000 Hz
+    and at 250 Hz: no warning, nothing in warnings. check_start=False silences the check."""
+    g = 9.80665
+    for fs in (1000.0, 250.0):
+        t = np.arange(int(4 * fs)) / fs
+        burst = g + np.where(t > 0.5, np.sin(2 * np.pi * 4.0 * (t - 0.5)), 0.0)
+        shock = g + np.where((t > 0.5) & (t < 0.52), 30.0 * np.sin(np.pi * (t - 0.5) / 0.02), 0.0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            for x in (burst, shock):
+                assert vibration_metrics(x, fs, "k").warnings == ()
+                assert vibration_metrics(x, fs, "d").warnings == ()
+            cut = np.cos(2 * np.pi * t)
+            assert vibration_metrics(cut, fs, "d", check_start=False).warnings == ()
+
+
+def test_band_limited_noise_cut_out_of_a_record_is_flagged():
+    """Twenty 20-s pieces of 0.5–2 Hz Gaussian noise cut from a long record at 1000 Hz: the
+    rule flags a cut piece with probability about 97 % (value and slope two independent normal
+    variables, both within 0.25 σ with probability 0.197² = 3.9 %); at least 16 of the 20 (the
+    fixed seeds give 19)."""
+    from scipy import signal as sps
+
+    fs = 1000.0
+    sos = sps.butter(2, (0.5, 2.0), btype="bandpass", fs=fs, output="sos")
+    flagged = 0
+    for seed in range(20):
+        x = sps.sosfilt(sos, np.random.default_rng(seed).normal(size=int(60 * fs)))[int(30 * fs):int(50 * fs)]
+        with warnings.catch_warnings(record=True):
+            warnings.simplefilter("always")
+            flagged += bool(vibration_metrics(x, fs, "d").warnings)
+    assert flagged >= 16
+
+
+def test_periodic_state_is_the_state_after_the_record():
+    """periodic_state(sos, x): starting from it, the state after x is the same state (the
+    definition of the periodic steady state), for the Wk sections at 1 kHz and a 3-s random
+    record (1e-12 of the state's size)."""
+    sos = weighting_sos(1000.0, "k")
+    x = np.random.default_rng(3).normal(size=3000)
+    z0 = periodic_state(sos, x)
+    _, z1 = sps.sosfilt(sos, x, zi=z0)
+    np.testing.assert_allclose(z1, z0, rtol=0, atol=1e-12 * np.max(np.abs(z0)))
+

@@ -6,10 +6,12 @@ Sources of the reference numbers are given next to each test.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
+from sbhm.criteria.filtering import NotAtRestWarning
 from sbhm.criteria.iso2631_5 import (
     MIN_FS_SPINE,
     SEX_CONSTANTS,
@@ -31,8 +33,6 @@ def _fit_sine(y: np.ndarray, t: np.ndarray, f: float) -> complex:
     basis = np.column_stack([np.cos(2 * np.pi * f * t), -np.sin(2 * np.pi * f * t)])
     (re, im), *_ = np.linalg.lstsq(basis, y, rcond=None)
     return complex(re, im)
-
-
 
 
 # --------------------------------------------------------------------------- ISO 2631-5 spine model
@@ -211,3 +211,159 @@ def test_iso2631_5_bad_input():
         iso2631_5(x, fs, daily_exposure_s=3600.0, years=2.5)
     with pytest.raises(TypeError):
         iso2631_5(x, fs)  # daily_exposure_s is required
+
+
+# --------------------------------------------------------------------------- sampling rate
+
+
+def _multisine_gain(fs: float, freqs: np.ndarray) -> np.ndarray:
+    """|gain| of spine_response at each of ``freqs``: unit cosines with random phases, 8 s, the
+    first 3 s dropped (slowest decay 1/(0.21·31 rad/s) = 0.15 s), joint least squares."""
+    t = np.arange(int(8.0 * fs)) / fs
+    phase = np.random.default_rng(5).uniform(0, 2 * np.pi, freqs.size)
+    x = np.sum(np.cos(2 * np.pi * freqs[:, None] * t + phase[:, None]), axis=0)
+    y = spine_response(x, fs)
+    keep = t >= 3.0
+    arg = 2 * np.pi * freqs[None, :] * t[keep, None] + phase[None, :]
+    coef, *_ = np.linalg.lstsq(np.hstack([np.cos(arg), np.sin(arg)]), y[keep], rcond=None)
+    return np.hypot(coef[: freqs.size], coef[freqs.size:])
+
+
+@pytest.mark.parametrize("fs", [160.0, 200.0, 256.0, 300.0, 400.0, 500.0, 999.0, 1000.0, 2000.0, 4096.0])
+def test_spine_model_meets_its_tolerance_at_every_accepted_rate(fs):
+    """The realisation's magnitude at 0.5–40 Hz (every 0.5 Hz) within ±0.04 of the exact model's,
+    the tolerance issue 16 quotes from ISO 2631-5:2018 §5.2 for a realisation of the model. Before
+    the internal upsampling the filter ran at fs and broke it below ~350 Hz (−0.068 at 256 Hz,
+    −0.19 at 160 Hz, at 40 Hz)."""
+    freqs = np.arange(0.5, 40.01, 0.5)
+    gain = _multisine_gain(fs, freqs)
+    dev = gain - np.abs(spine_response_function(freqs))
+    assert np.max(np.abs(dev)) <= 0.04, (freqs[np.argmax(np.abs(dev))], dev.min(), dev.max())
+
+
+def _shocks(fs: float, duration: float = 0.02) -> np.ndarray:
+    t = np.arange(int(2.0 * fs)) / fs
+    x = np.zeros_like(t)
+    for t0 in (0.3, 0.9, 1.5):  # three half-sine shocks of 30 m/s²
+        on = (t >= t0) & (t < t0 + duration)
+        x[on] = 30.0 * np.sin(np.pi * (t[on] - t0) / duration)
+    return x
+
+
+def test_dose_of_short_shocks_at_256_hz():
+    """Dz of three 20-ms half-sine shocks sampled at 256 Hz against the same shocks at 20 kHz
+    (where sampling and filter are exact to 0.01 %): within 2 %. What is left is the sampling of the
+    response peaks (3.9 ms apart on a ~25 ms wide peak; measured −1.1 %). With the filter run at
+    256 Hz it was −4.8 %."""
+    ref = iso2631_5(_shocks(20_000.0), 20_000.0, daily_exposure_s=3600.0, measurement_s=2.0).dz
+    low = iso2631_5(_shocks(256.0), 256.0, daily_exposure_s=3600.0, measurement_s=2.0).dz
+    assert low == pytest.approx(ref, rel=0.02)
+
+
+def test_spine_offset_passes_exactly_at_low_rates():
+    """Unit DC gain: a record at rest at an offset gives the offset back exactly (the offset is
+    taken out before the upsampling), at 160 Hz as at 1000 Hz."""
+    for fs in (160.0, 1000.0):
+        np.testing.assert_allclose(spine_response(np.full(400, 9.80665), fs), 9.80665, rtol=0, atol=1e-12)
+
+
+# --------------------------------------------------------------------------- R and P conventions
+
+#: ISO 2631-5:2018 Annex C worked example, as quoted in issue 16 and by the phonometry library's
+#: tests (the project has not seen the printed page): five response peaks of 40 m/s² a day,
+#: td = tm, b = 20 years, n = 20 years, N = 120 days a year. Male (82 kg): Dzd = 55.97 m/s²,
+#: R = 1.22, P = 0.37. Female (64 kg): Sd = 1.40 MPa, R = 0.97. Printed to 2 decimals, so the
+#: check is that the computed value rounds to the printed one.
+ANNEX_C = {"dzd": 55.97, "r_male": 1.22, "p_male": 0.37, "sd_female": 1.40, "r_female": 0.97}
+
+
+def _annex_c_sd(sex: str) -> float:
+    dzd = acceleration_dose(np.full(5, 40.0))  # td = tm: Dzd = Dz
+    return SEX_CONSTANTS[sex].mz * dzd
+
+
+def test_annex_c_worked_example_default_convention():
+    """The default convention ('annex_c': Sstat = 0.25 MPa, ages b+1 … b+n) reproduces every
+    printed value: Dzd 55.968 → 55.97, R 1.2244 → 1.22, P 0.3702 → 0.37, Sd 1.3992 → 1.40,
+    R 0.9702 → 0.97."""
+    dzd = acceleration_dose(np.full(5, 40.0))
+    assert round(dzd, 2) == ANNEX_C["dzd"]
+    r_m = risk_factor(_annex_c_sd("male"), sex="male", days_per_year=120, years=20, start_age=20)
+    assert round(r_m, 2) == ANNEX_C["r_male"]
+    assert round(injury_probability(r_m, sex="male"), 2) == ANNEX_C["p_male"]
+    assert round(_annex_c_sd("female"), 2) == ANNEX_C["sd_female"]
+    r_f = risk_factor(_annex_c_sd("female"), sex="female", days_per_year=120, years=20, start_age=20)
+    assert round(r_f, 2) == ANNEX_C["r_female"]
+    # and the formula itself, written out: ages 21 … 40, 0.25 MPa
+    ages = 20 + np.arange(1, 21)
+    expect = np.sum((_annex_c_sd("male") * 120 ** (1 / 6) / (6.75 - 0.052 * ages - 0.25)) ** 6) ** (1 / 6)
+    assert r_m == pytest.approx(expect, rel=1e-12)
+    assert r_m == risk_factor(_annex_c_sd("male"), sex="male", days_per_year=120, years=20, start_age=20,
+                              convention="annex_c", static_stress_mpa=0.25)
+
+
+def test_annex_c_worked_example_mz_g_convention():
+    """The alternative ('mz_g': Sstat = mz·9.81 MPa, ages b … b+n−1), written out: male
+    Sstat = 0.28449 MPa, R = 1.21997 (rounds to the printed 1.22), P = 0.36723; female
+    Sstat = 0.24525 MPa, R = 0.96212, which rounds to 0.96, not the printed 0.97: the reason
+    the project keeps 'annex_c' as its default."""
+    for sex, s_age, printed in (("male", 0.052, 1.22), ("female", 0.039, 0.97)):
+        sd = _annex_c_sd(sex)
+        mz = SEX_CONSTANTS[sex].mz
+        ages = 20 + np.arange(0, 20)
+        expect = np.sum((sd * 120 ** (1 / 6) / (6.75 - s_age * ages - mz * 9.81)) ** 6) ** (1 / 6)
+        r = risk_factor(sd, sex=sex, days_per_year=120, years=20, start_age=20, convention="mz_g")
+        assert r == pytest.approx(expect, rel=1e-12)
+        if sex == "male":
+            assert round(r, 2) == printed
+            assert injury_probability(r, sex="male") == pytest.approx(1 - math.exp(-((r / 1.613) ** 2.799)), rel=1e-12)
+        else:
+            assert round(r, 2) == 0.96 != printed
+    # the two conventions differ by 0.4 % (male) and 0.8 % (female) in R here
+    r_a = risk_factor(_annex_c_sd("female"), sex="female", days_per_year=120, years=20, start_age=20)
+    r_b = risk_factor(_annex_c_sd("female"), sex="female", days_per_year=120, years=20, start_age=20, convention="mz_g")
+    assert r_a / r_b - 1 == pytest.approx(0.0083, abs=5e-4)
+    with pytest.raises(InputError, match="convention"):
+        risk_factor(1.0, convention="2004")  # type: ignore[arg-type]
+
+
+def test_iso2631_5_passes_the_convention_through():
+    """iso2631_5(convention=...) computes R with that convention and records it and its Sstat."""
+    x = _shocks(1000.0)
+    a = iso2631_5(x, 1000.0, daily_exposure_s=3600.0)
+    b = iso2631_5(x, 1000.0, daily_exposure_s=3600.0, convention="mz_g")
+    assert (a.convention, a.static_stress_mpa) == ("annex_c", 0.25)
+    assert b.convention == "mz_g" and b.static_stress_mpa == pytest.approx(0.029 * 9.81, rel=1e-12)
+    assert b.dz == a.dz and b.sd == a.sd
+    assert b.r == pytest.approx(risk_factor(a.sd, convention="mz_g"), rel=1e-12)
+    assert a.r == pytest.approx(risk_factor(a.sd), rel=1e-12)
+    assert a.r != b.r
+
+
+# --------------------------------------------------------------------------- start-up
+
+
+def test_spine_start_up_warning_and_periodic_start():
+    """A record that starts in the middle of a 5 Hz vibration warns (the sentence is in
+    warnings); the shocks record (at rest for 0.3 s) does not. initial='periodic' on whole
+    periods gives the steady response from the first sample: every peak not cut by the record's
+    ends is the same to 1e-9 and equals |H(5 Hz)|·A within 5e-4 (the peak is sampled, at most
+    1 − cos(π·5/1000) = 1.2e-4 low, and the realisation's magnitude error at 5 Hz is below 1e-4).
+    The response lags, so one positive run is split between the end and the start: 21 runs for
+    20 periods."""
+    fs = 1000.0
+    t = np.arange(int(4.0 * fs)) / fs
+    x = 10.0 * np.cos(2 * np.pi * 5.0 * t)
+    with pytest.warns(NotAtRestWarning, match="ISO 2631-5 spine model"):
+        res = iso2631_5(x, fs, daily_exposure_s=3600.0)
+    assert len(res.warnings) == 1
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert iso2631_5(_shocks(fs), fs, daily_exposure_s=3600.0).warnings == ()
+        per = iso2631_5(x, fs, daily_exposure_s=3600.0, initial="periodic")
+    h = abs(complex(spine_response_function(5.0)))
+    assert per.peaks.size == 21
+    assert np.ptp(per.peaks[1:-1]) < 1e-9 * 10.0 * h
+    np.testing.assert_allclose(per.peaks[1:-1], 10.0 * h, rtol=5e-4)
+    assert per.initial == "periodic" and per.warnings == ()
+

@@ -14,53 +14,64 @@ Conventions
   and the waveform error in the main band is second order in f/fs. (Prewarping each factor at its
   own corner instead would make the 100 Hz corner exact but shift every in-band frequency of the
   low-pass factor by a few per cent, i.e. a phase error of ~1 % at 20–30 Hz for fs = 1000 Hz;
-  it was tried and rejected.) They run as one ``scipy.signal.sosfilt`` pass over the whole array
-  (O(n) time, one output array of memory); :func:`weighting_sos` gives the sections for chunked
-  use with ``sosfilt(..., zi=...)``.
-* **Start-up**: by default (``initial="steady"``) each filter starts in the steady state it would
-  have reached had the input been constant and equal to its first sample forever before the
-  record (``scipy.signal.sosfilt_zi`` scaled by the first sample). A record that starts at rest
-  therefore produces no start-up transient, whatever its offset (gravity, sensor bias).
-  ``initial="zero"`` starts from a zero state (the input is taken as 0 before the record).
+  it was tried and rejected.) :func:`weight` runs them at 1000 Hz or more, upsampling a record
+  sampled more slowly (:mod:`sbhm.criteria.filtering`), so that the weighting meets the ISO 8041-1
+  tolerance (:data:`ISO8041_TOLERANCE`) at every accepted rate; :func:`weighting_sos` gives the
+  sections at any rate for chunked use with ``sosfilt(..., zi=...)``.
+* **Start-up** (``initial``, :mod:`sbhm.criteria.filtering`): ``"rest"`` (default, the assumption
+  of the ISO 8041-1 reference signals) takes the input as held at its first sample before the
+  record, so an offset (gravity, sensor bias) gives no transient; ``"periodic"`` takes the
+  record as one period of a periodic signal (for a record cut out of steady vibration);
+  ``"zero"`` starts from a zero state. With ``"rest"``, :func:`vibration_metrics` warns
+  (:class:`~sbhm.criteria.filtering.NotAtRestWarning`, and ``VibrationMetrics.warnings``) when
+  the record does not look as if it starts at rest: the start-up transient of a record cut in
+  the middle of vibration lasts 1–2 s and can become the MTVV.
 
 References
 ----------
 .. [1] ISO 2631-1:1997, Mechanical vibration and shock — Evaluation of human exposure to
    whole-body vibration — Part 1: General requirements. Annex A (weighting definitions),
    Table 3 (weighting factors), §6.3 (running r.m.s., MTVV, VDV), §6.2.1 (crest factor).
-.. [2] ISO 8041-1:2017, Human response to vibration — Measuring instrumentation — Part 1,
-   Table (weighting parameters f1 … Q6; same values as [1]).
+.. [2] ISO 8041-1:2017, Human response to vibration — Measuring instrumentation — Part 1:
+   General purpose vibration meters. Weighting parameters f1 … Q6 (same values as [1]); Table 4
+   (transition frequencies) and Table 5 (tolerance limits on the weighting factor).
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any
 
 import numpy as np
 
 from sbhm._checks import finite, series
 from sbhm.criteria.filtering import (
     TWO_PI,
+    Initial,
+    NotAtRestWarning,
     bilinear_section,
     check_initial,
     evaluate_sections,
+    filter_record,
     frequencies,
     positive_rate,
-    run_sos,
     sampling_rate,
+    start_warning,
 )
 from sbhm.errors import InputError
 
 __all__ = [
     "WEIGHTINGS",
+    "ISO8041_TOLERANCE",
     "MIN_FS_WEIGHTING",
     "PREWARP_HZ",
     "WeightingParameters",
     "VibrationMetrics",
     "weighting_response",
     "weighting_sos",
+    "weighting_tolerance",
     "weight",
     "running_rms",
     "vibration_metrics",
@@ -104,9 +115,52 @@ WEIGHTINGS: dict[str, WeightingParameters] = {
 
 #: Lowest sampling rate accepted by :func:`weight` [Hz]: 2.5·f2 with f2 = 100 Hz, the
 #: band-limiting low-pass corner (the project's rule: the Nyquist frequency, 125 Hz, then lies
-#: above the corner). Even at 250 Hz the realisation follows the analog weighting within 1 % only up
-#: to about 15 Hz; see :func:`weight` for the band of validity at each rate.
+#: above the corner, and 0.45 fs = 112 Hz, the top of the band the tests check, above the
+#: 0.5–80 Hz nominal range of ISO 8041-1).
 MIN_FS_WEIGHTING = 250.0
+
+
+@dataclass(frozen=True)
+class ToleranceBand:
+    """ISO 8041-1:2017 tolerance on a weighting factor, Tables 4 and 5 of [2].
+
+    ``transitions`` = (ft1, ft2, ft3, ft4) [Hz]. Between ft2 and ft3 the factor may be
+    ``central`` = (+12 %, −11 %) off the exact weighting; between ft1 and ft2 and between ft3
+    and ft4, ``skirt`` = (+26 %, −21 %); outside, only the upper limit +26 % holds (the standard's
+    −100 %). Fractions, not per cent.
+    """
+
+    transitions: tuple[float, float, float, float]
+    central: tuple[float, float]
+    skirt: tuple[float, float]
+    tail_upper: float
+
+
+#: ISO 8041-1:2017 Tables 4 and 5 for Wk and Wd (whole-body weightings): transition frequencies
+#: 10^(-0.6), 10^(-0.2), 10^(1.8), 10^(2.2) Hz (0.251, 0.631, 63.1, 158 Hz). The values as
+#: transcribed by an independent public implementation (the phonometry library), not checked by
+#: the project against the printed standard (docs/criteria.md).
+ISO8041_TOLERANCE = ToleranceBand(
+    transitions=(10.0 ** -0.6, 10.0 ** -0.2, 10.0 ** 1.8, 10.0 ** 2.2),
+    central=(0.12, -0.11),
+    skirt=(0.26, -0.21),
+    tail_upper=0.26,
+)
+
+
+def weighting_tolerance(f_hz: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(upper, lower)``: the ISO 8041-1 limits on ``|W_measured|/|W_exact| − 1`` at ``f_hz``
+    [Hz] for Wk and Wd (:data:`ISO8041_TOLERANCE`); ``lower = -1`` where the standard sets none."""
+    f = frequencies(f_hz)
+    band = ISO8041_TOLERANCE
+    ft1, ft2, ft3, ft4 = band.transitions
+    upper = np.full(f.shape, band.tail_upper)
+    lower = np.full(f.shape, -1.0)
+    skirt = ((f > ft1) & (f < ft2)) | ((f > ft3) & (f < ft4))
+    central = (f >= ft2) & (f <= ft3)
+    upper[skirt], lower[skirt] = band.skirt
+    upper[central], lower[central] = band.central
+    return upper, lower
 
 #: Prewarp frequency of each time-domain filter [Hz]: the frequency of its maximum gain
 #: (computed from the exact responses: Wk 1.0545 at 6.17 Hz, Wd 1.0126 at 1.09 Hz).
@@ -192,7 +246,7 @@ def weighting_sos(fs: float, weighting: str = "k") -> np.ndarray:
     return np.vstack(rows)
 
 
-def weight(signal, fs: float, weighting: str = "k", *, initial: Literal["steady", "zero"] = "steady") -> np.ndarray:
+def weight(signal: Any, fs: float, weighting: str = "k", *, initial: Initial = "rest") -> np.ndarray:
     """Frequency-weight an acceleration record with ISO 2631-1 Wk or Wd (time domain).
 
     Parameters
@@ -200,13 +254,15 @@ def weight(signal, fs: float, weighting: str = "k", *, initial: Literal["steady"
     signal : array_like
         Acceleration [m/s²], uniformly sampled, 1-D, finite, at least 2 samples. An offset
         (gravity, bias) is rejected by the weighting itself (zero DC gain) and, with
-        ``initial="steady"``, produces no start-up transient.
+        ``initial="rest"``, produces no start-up transient.
     fs : float
-        Sampling rate [Hz], >= ``MIN_FS_WEIGHTING`` = 250 Hz.
+        Sampling rate [Hz], >= ``MIN_FS_WEIGHTING`` = 250 Hz. Below 1000 Hz the record is
+        upsampled for the filtering and the output taken at the input's samples
+        (:mod:`sbhm.criteria.filtering`).
     weighting : {"k", "d"}
         Wk (vertical) or Wd (horizontal).
-    initial : {"steady", "zero"}
-        Start-up handling (see the module notes).
+    initial : {"rest", "periodic", "zero"}
+        Start-up handling (module notes).
 
     Returns
     -------
@@ -215,37 +271,34 @@ def weight(signal, fs: float, weighting: str = "k", *, initial: Literal["steady"
 
     Notes
     -----
-    Discretisation error: the bilinear transform maps the whole analog frequency axis onto
-    0 … fs/2, so the digital weighting falls to exactly 0 at fs/2 where the analog one does not;
-    the error grows towards fs/2 and, above the prewarp frequency, is a loss (digital below
-    analog). Magnitude error against :func:`weighting_response` for this implementation
-    (Wk / Wd):
+    Accuracy: the filter runs at ``L·fs >= 1000`` Hz, where the bilinear realisation is within
+    the ISO 8041-1 tolerance (:func:`weighting_tolerance`) up to 0.45 × its rate with a margin of
+    at least 0.085 of the weighting factor; the upsampling filter below 1000 Hz adds little below
+    0.45 fs. Magnitude error of the whole chain against :func:`weighting_response`, measured with
+    the tests' multi-sine fit (Wk; Wd within 0.05 % of the same):
 
-    ==========  ===============  ==============  ==============  ==============
-    fs [Hz]     10 Hz            20 Hz           50 Hz           80 Hz
-    ==========  ===============  ==============  ==============  ==============
-    250         0.10 / 0.53 %    1.8 / 2.1 %     15.5 %          59 %
-    500         0.02 / 0.13 %    0.44 / 0.53 %   3.7 %           14 %
-    1000        0.006 / 0.03 %   0.11 / 0.13 %   0.9 %           3.4 %
-    2000        < 0.01 %         0.03 %          0.23 %          0.8 %
-    5000        < 0.01 %         < 0.01 %        0.04 %          0.13 %
-    ==========  ===============  ==============  ==============  ==============
+    ==========  ==========  ==========  ==========  ==========  ==========
+    fs [Hz]     10 Hz       20 Hz       50 Hz       80 Hz       100 Hz
+    ==========  ==========  ==========  ==========  ==========  ==========
+    250         +0.1 %      −0.1 %      −0.9 %      −3.2 %      −6.5 %
+    500         +0.03 %     −0.01 %     −0.9 %      −3.3 %      −6.6 %
+    1000        −0.01 %     −0.1 %      −0.9 %      −3.4 %      −6.6 %
+    2000        < 0.01 %    −0.03 %     −0.2 %      −0.8 %      −1.7 %
+    ==========  ==========  ==========  ==========  ==========  ==========
 
-    The complex error (phase included) is larger, e.g. Wk at fs = 1000 Hz: 0.02 % at 10 Hz,
-    0.16 % at 20 Hz, 1.25 % at 50 Hz, 4.5 % at 80 Hz (at fs = 250 Hz: 0.36 %, 2.5 %, 21 %, 72 %).
-    Below 5 Hz the magnitude error is under 0.15 % at every accepted rate. Band of validity within 1 %
-    in magnitude (and in complex value): up to 16 / 14 Hz (14 / 13 Hz) at fs = 250 Hz,
-    28 / 27 Hz (25 / 26 Hz) at 500 Hz, 51 Hz (46 Hz) at 1000 Hz, 85 Hz (77 Hz) at 2000 Hz: the
-    whole 0.5–80 Hz band of the standard needs fs ≈ 2000 Hz or more. Sampling rates below
-    ``MIN_FS_WEIGHTING`` = 250 Hz are refused.
+    (Run directly at fs = 250 Hz the sections lost 15.5 % at 50 Hz and 59 % at 80 Hz.) The
+    error in complex value (phase included) is larger, e.g. Wk at 1000 Hz: 0.02 % at 10 Hz,
+    0.16 % at 20 Hz, 1.25 % at 50 Hz, 4.5 % at 80 Hz.
 
     References
     ----------
     ISO 2631-1:1997 Annex A; ISO 8041-1:2017; docs/criteria.md.
     """
     x = series("signal", signal)
-    sos = weighting_sos(fs, weighting)
-    return run_sos(sos, x, check_initial(initial))
+    p = _params(weighting)
+    fs = sampling_rate(fs, MIN_FS_WEIGHTING, f"the ISO 2631-1 {p.name} weighting (2.5 x its 100 Hz band limit)")
+    key = p.name[1:]
+    return filter_record(lambda rate: weighting_sos(rate, key), x, fs, check_initial(initial), dc_gain=0.0)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -311,6 +364,11 @@ class VibrationMetrics:
         Sampling rate [Hz] and running r.m.s. integration time [s].
     weighted : numpy.ndarray
         The weighted signal ``a_w(t)`` (not part of ``repr`` or equality).
+    initial : str
+        The filter start-up used (``"rest"``, ``"periodic"``, ``"zero"``; ``"none"`` unweighted).
+    warnings : tuple of str
+        Sentences about the evaluation, for a report's ``"warnings"``: today the start-up
+        warning of :func:`sbhm.criteria.filtering.start_warning` (empty when none).
     """
 
     a_w: float
@@ -323,6 +381,8 @@ class VibrationMetrics:
     fs: float
     tau: float
     weighted: np.ndarray = field(repr=False, compare=False)
+    initial: str = "rest"
+    warnings: tuple[str, ...] = ()
 
     @property
     def mtvv_ratio(self) -> float:
@@ -336,12 +396,13 @@ class VibrationMetrics:
 
 
 def vibration_metrics(
-    signal,
+    signal: Any,
     fs: float,
     weighting: str | None = "k",
     *,
     tau: float = 1.0,
-    initial: Literal["steady", "zero"] = "steady",
+    initial: Initial = "rest",
+    check_start: bool = True,
 ) -> VibrationMetrics:
     """ISO 2631-1:1997 evaluation of one acceleration record: a_w, MTVV, VDV, crest factor.
 
@@ -356,8 +417,14 @@ def vibration_metrics(
     tau : float
         Running r.m.s. integration time [s]; the standard's value is 1 s (default). The record
         must be at least ``tau`` long.
-    initial : {"steady", "zero"}
-        Filter start-up (module notes).
+    initial : {"rest", "periodic", "zero"}
+        Filter start-up (module notes). ``"rest"`` (default) suits a record that starts at rest
+        (a shock, a simulation from rest); ``"periodic"`` a record cut out of steady vibration.
+    check_start : bool
+        With ``initial="rest"``: test whether the record looks as if it starts at rest
+        (:func:`sbhm.criteria.filtering.start_warning`) and, if not, warn
+        (:class:`~sbhm.criteria.filtering.NotAtRestWarning`) and put the sentence into
+        ``warnings``. Pass ``False`` when the record is known to start at rest (a simulation).
 
     Returns
     -------
@@ -373,17 +440,24 @@ def vibration_metrics(
     ISO 2631-1:1997 §6.1, §6.2.1, §6.3.1, §6.3.2.
     """
     x = series("signal", signal)
+    notes: list[str] = []
     if weighting is None:
         fs = positive_rate(fs)
         aw = x
-        wname = "none"
+        wname = start = "none"
     else:
         p = _params(weighting)
+        start = check_initial(initial)
         aw = weight(x, fs, weighting, initial=initial)
         fs = float(fs)
         wname = p.name[1:]
     tau = _tau(tau, fs)
     rr = running_rms(aw, fs, tau)  # raises if the record is shorter than tau
+    if weighting is not None and check_start and start == "rest":
+        note = start_warning(x, fs, f"ISO 2631-1 W{wname} weighting")
+        if note is not None:
+            warnings.warn(note, NotAtRestWarning, stacklevel=2)
+            notes.append(note)
     m = int(round(tau * fs))
     k = int(np.argmax(rr))
     n = aw.size
@@ -402,6 +476,8 @@ def vibration_metrics(
         fs=fs,
         tau=tau,
         weighted=aw,
+        initial=start,
+        warnings=tuple(notes),
     )
 
 

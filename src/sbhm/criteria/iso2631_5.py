@@ -13,38 +13,64 @@ Conventions
   so a positive spine response is **compression** of the spine.
 * The time-domain filter is the bilinear transform of the analog model, one second-order section
   per analog factor, all prewarped at the frequency of maximum gain (:data:`PREWARP_HZ`), as the
-  ISO 2631-1 weightings (:mod:`sbhm.criteria.iso2631_1`); start-up as there
-  (``initial="steady"`` or ``"zero"``).
+  ISO 2631-1 weightings (:mod:`sbhm.criteria.iso2631_1`). It runs at 1000 Hz or more: a record
+  sampled more slowly is upsampled for the filtering (:mod:`sbhm.criteria.filtering`), so the
+  realisation is within ±0.04 of the exact model's magnitude up to 40 Hz at every accepted rate
+  (the tolerance ISO 2631-5:2018 §5.2 sets for a realisation of the model, docs/criteria.md).
+  The response peaks are taken at the record's own samples, as the standard's digital procedure
+  does. Start-up ``initial`` as there (``"rest"``, ``"periodic"``, ``"zero"``), with the same
+  warning when a record does not look as if it starts at rest.
+* **R and its conventions** (:func:`risk_factor`, keyword ``convention``): the standard's
+  ``R = [Σ_i (Sd N^{1/6}/(Su_i − Sstat))⁶]^{1/6}`` leaves two readings open, and public
+  implementations differ by 0.4–1 % in R and up to 2 % in P:
+
+  - ``"annex_c"`` (default, the project's): ``Sstat`` = 0.25 MPa and exposure year ``i`` at age
+    ``b + i`` (ages b+1 … b+n). It reproduces both printed results of the Annex C worked example
+    (R = 1.22 male, 0.97 female).
+  - ``"mz_g"``: ``Sstat = mz·9.81 m/s²`` (0.284 MPa male, 0.245 MPa female) and year ``i`` at age
+    ``b + i − 1`` (ages b … b+n−1), the reading of e.g. the phonometry library; it gives
+    R = 1.220 male but 0.962 female for the worked example (printed: 0.97).
 
 References
 ----------
 .. [1] ISO 2631-5:2018, Mechanical vibration and shock — Evaluation of human exposure to
    whole-body vibration — Part 5: Method for evaluation of vibration containing multiple shocks.
 .. [2] ISO 2631-5:2004 (first edition), Annex C (risk factor R and static stress, 0.25 MPa).
+.. [3] ISO 2631-5:2018 Annex C worked example: five 40 m/s² response peaks a day, td = tm, male
+   (82 kg), b = 20, n = 20 years, N = 120 days a year: Dzd = 55.97 m/s², R = 1.22, P = 0.37; the
+   female (64 kg) variant: Sd = 1.40 MPa, R = 0.97 (the values as quoted in issue 16 and by the
+   phonometry library's tests; the project has not seen the printed page).
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from sbhm._checks import finite, series
 from sbhm.criteria.filtering import (
     TWO_PI,
+    Initial,
+    NotAtRestWarning,
     bilinear_section,
     check_initial,
     evaluate_sections,
+    filter_record,
     frequencies,
-    run_sos,
     sampling_rate,
+    start_warning,
 )
 from sbhm.errors import InputError
 
 __all__ = [
     "MIN_FS_SPINE",
     "MIN_DURATION_SPINE",
+    "CONVENTIONS",
+    "STATIC_STRESS_MPA",
+    "G_STATIC",
     "PREWARP_HZ",
     "SPINE_ZERO",
     "SPINE_POLES",
@@ -82,9 +108,9 @@ SPINE_POLES: tuple[tuple[float, float], ...] = (
 #: Lowest sampling rate accepted for the spine model [Hz]. The fastest pole pair (420 rad/s,
 #: 66.8 Hz) must lie below the Nyquist frequency for a sampled record to carry the model's
 #: dynamics at all (fs > 133.7 Hz), and 160 Hz is, to the project's knowledge, the rate at which
-#: ISO 2631-5:2004 ran its spine model, so records made for either edition are accepted. At 160 Hz the realisation is coarse (within
-#: 1 % in complex value only up to 10 Hz; Dz of 20-ms shocks 12 % low, see
-#: :func:`spine_response`); the project recommends fs >= 1000 Hz.
+#: ISO 2631-5:2004 ran its spine model, so records made for either edition are accepted. The
+#: filter itself runs at 1000 Hz or more (module notes); what a low rate still costs is the
+#: sampling of the response peaks (:func:`spine_response`).
 MIN_FS_SPINE = 160.0
 
 #: Shortest record accepted by :func:`iso2631_5` [s]: one period of the lowest spine mode,
@@ -120,10 +146,12 @@ def spine_response_function(f_hz) -> np.ndarray:
     (31, 0.21), (230, 0.88), (260, 0.80), (320, 0.40), (380, 0.75), (420, 0.65) rad/s, and
     ``K = Π ω_i² / 34²`` so that ``H(0) = 1``.
 
-    The gain is **the project's decision**: docs/criteria.md gives only the zero and poles. Unit DC gain
-    means that for slow motion the spine moves with the seat (rigid-body limit), the only value
-    for which a spine *acceleration* response reduces to the seat acceleration quasi-statically;
-    check it against the standard's text before relying on absolute dose values.
+    Unit DC gain: for slow motion the spine moves with the seat (rigid-body limit), the only
+    value for which a spine *acceleration* response reduces to the seat acceleration
+    quasi-statically. The project chose it before it could check it; the digital filter of
+    ISO 2631-5:2018 Annex D at 256 Hz (its coefficients as transcribed by the phonometry library,
+    ``docs/compare_criteria.py``) has DC gain 0.9990 and matches this function's magnitude within
+    0.0012 from 0.5 to 80 Hz, which supports it.
     """
     f = frequencies(f_hz)
     return evaluate_sections(_spine_sections(), f)
@@ -138,34 +166,28 @@ def spine_sos(fs: float) -> np.ndarray:
     return np.vstack([bilinear_section(b, a, g, wp, fs) for b, a, g in _spine_sections()])
 
 
-def spine_response(signal, fs: float, *, initial: Literal["steady", "zero"] = "steady") -> np.ndarray:
+def spine_response(signal: Any, fs: float, *, initial: Initial = "rest") -> np.ndarray:
     """Spine acceleration response [m/s²] to a vertical seat acceleration (time domain).
 
-    No mean removal here (:func:`iso2631_5` does it). Positive = compression.
+    No mean removal here (:func:`iso2631_5` does it). Positive = compression. ``fs`` [Hz] >=
+    ``MIN_FS_SPINE`` = 160 Hz; below 1000 Hz the filter runs on the upsampled record and the
+    response is returned at the input's samples.
 
     Notes
     -----
-    Discretisation error against :func:`spine_response_function` for this implementation,
-    magnitude | complex (phase included); exact at 0 and at the 4.71 Hz prewarp frequency:
-
-    ==========  ================  ===============  ===============  ===============
-    fs [Hz]     10 Hz             20 Hz            30 Hz            40 Hz
-    ==========  ================  ===============  ===============  ===============
-    160         0.18 | 1.2 %      2.1 | 15 %       15 | 58 %        57 | 110 %
-    250         0.07 | 0.5 %      0.8 | 6 %        5.5 | 23 %       22 | 55 %
-    500         0.02 | 0.12 %     0.2 | 1.5 %      1.3 | 5.6 %      5.2 | 14 %
-    1000        0.005 | 0.03 %    0.05 | 0.4 %     0.3 | 1.4 %      1.3 | 3.5 %
-    2000        < 0.01 %          0.01 | 0.09 %    0.08 | 0.35 %    0.3 | 0.9 %
-    ==========  ================  ===============  ===============  ===============
-
-    The model's gain stays near 1 up to about 25 Hz (|H| = 0.71 at 20 Hz), so short shocks
-    need high rates. Effect on Dz of two 30 m/s² half-sine shocks, against fs = 20 kHz (input
-    sampling and filter together): 20-ms shocks −12 % at 160 Hz, −5 % at 250 Hz, −1.8 % at
-    500 Hz, −0.3 % at 1000 Hz; 50-ms shocks within 0.7 % from 160 Hz. Use fs >= 1000 Hz for
-    shocks shorter than about 50 ms.
+    Accuracy: the filter runs at ``L·fs >= 1000`` Hz, where the bilinear realisation is within
+    0.0042 of the exact magnitude up to 40 Hz; with the upsampling filter the whole chain stays
+    within 0.0042 too (measured with the tests' multi-sine fit at 160, 256, 500, 1000 and 2000 Hz):
+    inside the ±0.04 of ISO 2631-5:2018 §5.2 at every accepted rate. (Run directly at 160 Hz, the bilinear filter was 0.19 low at 40 Hz, and 0.068
+    at 256 Hz.) The model's gain stays near 1 up to about 25 Hz (|H| = 0.71 at 20 Hz), so short
+    shocks carry energy up there; what a low rate still loses is the sampling of the response
+    peaks between the samples. Dz of three 30 m/s² half-sine shocks of 20 ms, against fs = 20 kHz:
+    −1.1 % at 256 Hz (−4.8 % with the filter run at 256 Hz), within 0.12 % of the standard's own
+    Annex D filter at 256 Hz (``docs/compare_criteria.py``).
     """
     x = series("signal", signal)
-    return run_sos(spine_sos(fs), x, check_initial(initial))
+    fs = sampling_rate(fs, MIN_FS_SPINE, "the ISO 2631-5 spine model (its 420 rad/s pole needs fs > 134 Hz)")
+    return filter_record(spine_sos, x, fs, check_initial(initial), dc_gain=1.0)
 
 
 def positive_peaks(response) -> np.ndarray:
@@ -249,6 +271,15 @@ def _positive(name: str, value, *, allow_zero: bool = False) -> float:
     return finite(name, value, minimum=0.0, strict=not allow_zero)
 
 
+#: The conventions of :func:`risk_factor` (module notes).
+CONVENTIONS: tuple[str, ...] = ("annex_c", "mz_g")
+#: Static stress of the ``"annex_c"`` convention [MPa]: ISO 2631-5:2004 Annex C (stress due to
+#: gravity); the project assumes it unchanged in the 2018 edition.
+STATIC_STRESS_MPA = 0.25
+#: Acceleration of the ``"mz_g"`` convention's static stress ``mz·g`` [m/s²], as its implementations use it.
+G_STATIC = 9.81
+
+
 def risk_factor(
     sd: float,
     *,
@@ -256,20 +287,34 @@ def risk_factor(
     days_per_year: float = 240,
     years: int = 40,
     start_age: float = 20.0,
-    static_stress_mpa: float = 0.25,
+    static_stress_mpa: float | None = None,
+    convention: Literal["annex_c", "mz_g"] = "annex_c",
 ) -> float:
     """Risk factor ``R = [Σ_{i=1}^{n} (Sd N^{1/6} / (Su_i − Sstat))⁶]^{1/6}``.
 
-    ``Su_i = 6.75 − s_age (b + i)`` MPa is the ultimate strength in exposure year ``i`` at age
-    ``b + i`` (``b = start_age``), ``N = days_per_year``, ``n = years``, ``Sstat`` the static
-    stress (ISO 2631-5:2018; docs/criteria.md). Defaults: see :func:`iso2631_5`.
+    ``Su_i = 6.75 − s_age·age_i`` MPa is the ultimate strength in exposure year ``i``,
+    ``N = days_per_year``, ``n = years``, ``b = start_age`` [years], ``Sstat`` the static stress
+    (ISO 2631-5:2018; docs/criteria.md). Defaults: see :func:`iso2631_5`.
+
+    ``convention`` (module notes) fixes ``age_i`` and the default ``Sstat``:
+
+    * ``"annex_c"`` (default, the project's): ``age_i = b + i`` (ages b+1 … b+n), ``Sstat`` =
+      0.25 MPa. Reproduces both printed results of the Annex C worked example: R = 1.224 → 1.22
+      (male), 0.970 → 0.97 (female).
+    * ``"mz_g"``: ``age_i = b + i − 1`` (ages b … b+n−1), ``Sstat = mz·9.81`` MPa (0.284 male,
+      0.245 female). Gives R = 1.220 (male) and 0.962 (female, printed 0.97) for the example.
+
+    ``static_stress_mpa`` [MPa], when given, replaces the convention's ``Sstat``.
 
     Raises
     ------
     InputError
-        Bad numbers, or an age at which ``Su_i <= Sstat`` (the formula has no meaning there).
+        Bad numbers, an unknown convention, or an age at which ``Su_i <= Sstat`` (the formula has
+        no meaning there).
     """
     c = _sex(sex)
+    if convention not in CONVENTIONS:
+        raise InputError(f"convention must be 'annex_c' or 'mz_g', got {convention!r}")
     sd = _positive("Sd [MPa]", sd, allow_zero=True)
     n_days = _positive("days_per_year", days_per_year)
     if n_days > 366:
@@ -277,8 +322,9 @@ def risk_factor(
     if isinstance(years, bool) or not isinstance(years, (int, np.integer)) or years < 1:
         raise InputError(f"years must be a whole number >= 1, got {years!r}")
     b = _positive("start_age [years]", start_age, allow_zero=True)
-    sstat = _positive("static_stress_mpa", static_stress_mpa, allow_zero=True)
-    ages = b + np.arange(1, int(years) + 1, dtype=float)
+    sstat = _static_stress(static_stress_mpa, c, convention)
+    first = 1 if convention == "annex_c" else 0
+    ages = b + np.arange(first, int(years) + first, dtype=float)
     margin = SU0_MPA - c.s_age * ages - sstat
     if np.any(margin <= 0.0):
         last = float(ages[-1])
@@ -287,6 +333,12 @@ def risk_factor(
             f"falls to the static stress {sstat:g} MPa"
         )
     return float(np.sum((sd * n_days ** (1.0 / 6.0) / margin) ** 6) ** (1.0 / 6.0))
+
+
+def _static_stress(static_stress_mpa: float | None, c: SexConstants, convention: str) -> float:
+    if static_stress_mpa is not None:
+        return _positive("static_stress_mpa", static_stress_mpa, allow_zero=True)
+    return STATIC_STRESS_MPA if convention == "annex_c" else c.mz * G_STATIC
 
 
 def injury_probability(r: float, *, sex: str = "male") -> float:
@@ -320,7 +372,12 @@ class SpineDose:
     mean_removed : float
         The mean subtracted from the input before filtering [m/s²].
     sex, daily_exposure_s, measurement_s, days_per_year, years, start_age, static_stress_mpa, fs
-        The inputs used (``measurement_s`` after defaulting to the record duration).
+        The inputs used (``measurement_s`` after defaulting to the record duration,
+        ``static_stress_mpa`` after defaulting to the convention's).
+    convention, initial : str
+        The R convention (:func:`risk_factor`) and the filter start-up used.
+    warnings : tuple of str
+        Sentences about the evaluation, for a report's ``"warnings"`` (the start-up warning).
     """
 
     dz: float
@@ -339,10 +396,13 @@ class SpineDose:
     mean_removed: float
     peaks: np.ndarray = field(repr=False, compare=False)
     spine: np.ndarray = field(repr=False, compare=False)
+    convention: str = "annex_c"
+    initial: str = "rest"
+    warnings: tuple[str, ...] = ()
 
 
 def iso2631_5(
-    signal,
+    signal: Any,
     fs: float,
     *,
     sex: Literal["male", "female"] = "male",
@@ -351,8 +411,10 @@ def iso2631_5(
     days_per_year: float = 240,
     years: int = 40,
     start_age: float = 20.0,
-    static_stress_mpa: float = 0.25,
-    initial: Literal["steady", "zero"] = "steady",
+    static_stress_mpa: float | None = None,
+    convention: Literal["annex_c", "mz_g"] = "annex_c",
+    initial: Initial = "rest",
+    check_start: bool = True,
 ) -> SpineDose:
     """ISO 2631-5:2018 (z axis): spine response, Dz, Dzd, Sd, R and probability.
 
@@ -382,15 +444,22 @@ def iso2631_5(
         Years of exposure n. Default 40: **the project's choice** (a working life).
     start_age : float
         Age b at the start of exposure [years]. Default 20: **the project's choice**.
-    static_stress_mpa : float
-        Static compressive stress Sstat [MPa]. Default 0.25 MPa, the value of ISO 2631-5:2004
-        Annex C (stress due to gravity); **the project assumes it unchanged in the 2018 edition**.
-    initial : {"steady", "zero"}
-        Filter start-up (module notes).
+    static_stress_mpa : float, optional
+        Static compressive stress Sstat [MPa]; default the convention's: 0.25 MPa for
+        ``"annex_c"``, the value of ISO 2631-5:2004 Annex C (stress due to gravity; **the project
+        assumes it unchanged in the 2018 edition**), ``mz·9.81`` for ``"mz_g"``.
+    convention : {"annex_c", "mz_g"}
+        How R reads the standard (:func:`risk_factor`, module notes). ``"annex_c"`` (default)
+        reproduces both printed Annex C results.
+    initial : {"rest", "periodic", "zero"}
+        Filter start-up (module notes), applied to the mean-removed record.
+    check_start : bool
+        With ``initial="rest"``: warn (:class:`~sbhm.criteria.filtering.NotAtRestWarning`, and
+        ``warnings``) when the record does not look as if it starts at rest.
 
     Constants that are the standard's (ISO 2631-5:2018, docs/criteria.md): the spine model's zero and
-    poles, 1.07, mz, Sage, 6.75 MPa, α, β. The model's gain (unit DC gain) is the project's
-    decision (:func:`spine_response_function`).
+    poles, 1.07, mz, Sage, 6.75 MPa, α, β. The model's gain (unit DC gain) was the project's
+    decision, supported by the standard's Annex D filter (:func:`spine_response_function`).
 
     Raises
     ------
@@ -409,18 +478,29 @@ def iso2631_5(
         )
     td = _positive("daily_exposure_s", daily_exposure_s)
     tm = duration if measurement_s is None else _positive("measurement_s", measurement_s)
+    start = check_initial(initial)
+    if convention not in CONVENTIONS:
+        raise InputError(f"convention must be 'annex_c' or 'mz_g', got {convention!r}")
+    sstat = _static_stress(static_stress_mpa, c, convention)
     mean = float(np.mean(x))
-    spine = spine_response(x - mean, fs, initial=initial)
+    spine = spine_response(x - mean, fs, initial=start)
     peaks = positive_peaks(spine)
     dz = acceleration_dose(peaks)
     dzd = daily_dose(dz, td, tm)
     sd = c.mz * dzd
     r = risk_factor(sd, sex=sex, days_per_year=days_per_year, years=years, start_age=start_age,
-                    static_stress_mpa=static_stress_mpa)
+                    static_stress_mpa=sstat, convention=convention)
     p = injury_probability(r, sex=sex)
+    notes: list[str] = []
+    if check_start and start == "rest":
+        note = start_warning(x, fs, "ISO 2631-5 spine model")
+        if note is not None:
+            warnings.warn(note, NotAtRestWarning, stacklevel=2)
+            notes.append(note)
     return SpineDose(
         dz=dz, dzd=dzd, sd=sd, r=r, probability=p, sex=sex, daily_exposure_s=td,
         measurement_s=tm, days_per_year=float(days_per_year), years=int(years),
-        start_age=float(start_age), static_stress_mpa=float(static_stress_mpa), fs=fs,
-        mean_removed=mean, peaks=peaks, spine=spine,
+        start_age=float(start_age), static_stress_mpa=sstat, fs=fs,
+        mean_removed=mean, peaks=peaks, spine=spine, convention=convention, initial=start,
+        warnings=tuple(notes),
     )
