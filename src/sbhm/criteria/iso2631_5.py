@@ -151,7 +151,7 @@ def spine_response_function(f_hz) -> np.ndarray:
     quasi-statically. The project chose it before it could check it; the digital filter of
     ISO 2631-5:2018 Annex D at 256 Hz (its coefficients as transcribed by the phonometry library,
     ``docs/compare_criteria.py``) has DC gain 0.9990 and matches this function's magnitude within
-    0.0012 from 0.5 to 80 Hz, which supports it.
+    0.0016 from 0.5 to 80 Hz, which supports it.
     """
     f = frequencies(f_hz)
     return evaluate_sections(_spine_sections(), f)
