@@ -40,9 +40,10 @@ A recursive filter needs the state it had before the first sample; the record do
   sensor bias). This is the assumption of the ISO 8041-1 reference signals (tone bursts and
   shocks that start from rest) and of every record made by ``sbhm.simulate``.
 * ``"periodic"``: the record is one period of a periodic signal: the state is the periodic
-  steady state, the one the filter ends in after the record when it started in it. Use it for
-  a stationary record cut out of a longer one (a ride, a machine running): the filter then sees
-  the record's own end as its past instead of a constant.
+  steady state, the one the filter ends in after the record when it started in it. Exact for a
+  record of whole periods (a test signal, a machine at constant speed cut at matching points):
+  the filter then sees the record's own end as its past. For random vibration cut at an
+  arbitrary instant neither start is right (docs/criteria.md: record 2 s more and drop them).
 * ``"zero"``: a zero state (the input was 0 before the record); for chunked processing.
 
 :func:`start_warning` tells when ``"rest"`` is doubtful (docs/criteria.md gives the rule).
@@ -75,7 +76,7 @@ INITIAL_CHOICES: tuple[str, ...] = ("rest", "periodic", "zero")
 
 #: Lowest rate at which :func:`filter_record` runs a filter [Hz] (module notes): the bilinear
 #: realisations meet the ISO 8041-1 weighting tolerance (margin >= 0.085 of the factor) and the
-#: ISO 2631-5 ±0.04 (error <= 0.005) from this rate up. The project's choice.
+#: ISO 2631-5 ±0.04 (error <= 0.0042) from this rate up. The project's choice.
 MIN_INTERNAL_RATE_HZ = 1000.0
 
 #: :func:`start_warning`: duration [s] of the straight-line fit that gives the initial slope
@@ -226,8 +227,9 @@ def start_warning(x: np.ndarray, fs: float, what: str) -> str | None:
         return None
     return (
         f"{what}: the record does not start at rest (first sample {level:.2f} standard deviations from the mean, "
-        f"initial slope {slope_ratio:.2f} times its r.m.s.), so the filter's start-up transient enters the result; "
-        "use initial='periodic' for a record cut out of steady vibration, or check_start=False for one known to start at rest"
+        f"initial slope {slope_ratio:.2f} times its r.m.s.), so the filter's start-up transient (1-2 s) enters the result; "
+        "record 2 s more before the part of interest and drop them, use initial='periodic' for a record of whole periods, "
+        "or check_start=False for one known to start at rest"
     )
 
 

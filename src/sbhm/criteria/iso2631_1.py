@@ -21,7 +21,7 @@ Conventions
 * **Start-up** (``initial``, :mod:`sbhm.criteria.filtering`): ``"rest"`` (default, the assumption
   of the ISO 8041-1 reference signals) takes the input as held at its first sample before the
   record, so an offset (gravity, sensor bias) gives no transient; ``"periodic"`` takes the
-  record as one period of a periodic signal (for a record cut out of steady vibration);
+  record as one period of a periodic signal (exact for a record of whole periods);
   ``"zero"`` starts from a zero state. With ``"rest"``, :func:`vibration_metrics` warns
   (:class:`~sbhm.criteria.filtering.NotAtRestWarning`, and ``VibrationMetrics.warnings``) when
   the record does not look as if it starts at rest: the start-up transient of a record cut in
@@ -419,7 +419,7 @@ def vibration_metrics(
         must be at least ``tau`` long.
     initial : {"rest", "periodic", "zero"}
         Filter start-up (module notes). ``"rest"`` (default) suits a record that starts at rest
-        (a shock, a simulation from rest); ``"periodic"`` a record cut out of steady vibration.
+        (a shock, a simulation from rest); ``"periodic"`` a record of whole periods.
     check_start : bool
         With ``initial="rest"``: test whether the record looks as if it starts at rest
         (:func:`sbhm.criteria.filtering.start_warning`) and, if not, warn
