@@ -11,6 +11,7 @@ import pytest
 import sbhm
 from linear_exact import exact_response
 from sbhm.elements import LinearSpring, SpringDamper
+from sbhm.simulate import Method
 
 LINEAR = ("boileau-rakheja-1998", "wan-schimmels-1995")
 
@@ -24,7 +25,7 @@ def exact_peaks(name: str, velocity: float) -> dict[str, tuple[float, float]]:
     return {s.name: (sec[:, i].max(), -sec[:, i].min()) for i, s in enumerate(model.sections)}
 
 
-SOLVERS = [("euler", 1e-5), ("rk4", 1e-4), ("adaptive", None)]
+SOLVERS: list[tuple[Method, float | None]] = [("euler", 1e-5), ("rk4", 1e-4), ("adaptive", None)]
 CHANNELS = [(s, side) for s in ("lumbar", "cervical") for side in ("compression", "tension")]
 
 # Explicit Euler's own first-order error at dt = 1e-5 s on this one channel is 0.222 %
@@ -47,14 +48,14 @@ def _cases():  # type: ignore[no-untyped-def]
 
 
 @functools.lru_cache(maxsize=None)
-def _peaks(name: str, solver: str, dt: float | None) -> dict[str, sbhm.Peak]:
+def _peaks(name: str, solver: Method, dt: float | None) -> dict[str, sbhm.Peak]:
     model = sbhm.load_model(name, seat=True)
     res = sbhm.simulate(model, sbhm.upthrow(peak_velocity=10.0), duration=0.5, solver=solver, dt=dt, output_dt=None)
     return res.peaks()
 
 
 @pytest.mark.parametrize("name,solver,dt,section,side", list(_cases()))
-def test_linear_upthrow_peaks_match_exact_solution(name: str, solver: str, dt: float | None, section: str, side: str) -> None:
+def test_linear_upthrow_peaks_match_exact_solution(name: str, solver: Method, dt: float | None, section: str, side: str) -> None:
     # Issue 2: peak lumbar and cervical forces within 0.2 % of the exact solution for
     # euler at 1e-5, rk4 (default dt 1e-4) and adaptive (default tolerances), linear
     # models on the default seat, 10 m/s upthrow.
@@ -73,7 +74,7 @@ def test_euler_meets_the_peak_tolerance_at_half_the_paper_step() -> None:
     assert peak.max_tension_N == pytest.approx(tens, rel=2e-3)
 
 
-def _lumbar_error(solver: str, dt: float) -> float:
+def _lumbar_error(solver: Method, dt: float) -> float:
     """Max error of the lumbar force over a 0.2 s upthrow window, sampled every 1 ms."""
     model = sbhm.load_model("boileau-rakheja-1998")
     exc = sbhm.upthrow(peak_velocity=5.0)
@@ -98,17 +99,17 @@ def test_rk4_converges_with_order_four() -> None:
 
 def _undamped(model: sbhm.Model) -> sbhm.Model:
     return model.replace(
-        elements=tuple(dataclasses.replace(e, law=SpringDamper(e.law.spring, 0.0)) for e in model.elements)
+        elements=tuple(dataclasses.replace(e, law=SpringDamper(e.law.spring, 0.0)) for e in model.elements)  # type: ignore[union-attr]
     )
 
 
-def _energy_drift(solver: str, dt: float) -> float:
+def _energy_drift(solver: Method, dt: float) -> float:
     """Relative change of total energy (kinetic + spring + gravity) over 0.2 s of free
     vibration of the undamped Boileau–Rakheja model released unstressed (settle=0)."""
     model = _undamped(sbhm.load_model("boileau-rakheja-1998"))
     res = sbhm.simulate(model, None, duration=0.2, solver=solver, dt=dt, settle=0.0, output_dt=0.2)
     masses = np.array([0.0] + [n.mass for n in model.nodes])
-    ks = np.array([e.law.spring.k for e in model.elements])
+    ks = np.array([e.law.spring.k for e in model.elements])  # type: ignore[union-attr]
     energy = (
         0.5 * (masses * res.velocity**2).sum(axis=1)
         + 0.5 * (ks * res.deflection**2).sum(axis=1)
@@ -123,7 +124,9 @@ def test_undamped_energy_conserved_to_the_order_of_the_solver() -> None:
     # energy grows by O(h^2) per step, O(h) over a fixed time; RK4 |R(iy)|^2 = 1 - y^6/72
     # + y^8/576, so it loses O(h^6) per step, O(h^5) over a fixed time (one order better
     # than its accuracy order, as for every 4th-order RK on a linear oscillator).
-    eu = [_energy_drift("euler", dt) for dt in (2e-6, 1e-6)]
+    # (Euler at 1e-6 and 5e-7 s: the stability guard refuses 2e-6 s here, where the
+    # amplitude of the 42 Hz mode would grow by 1.4 % over the run's 1e5 steps)
+    eu = [_energy_drift("euler", dt) for dt in (1e-6, 5e-7)]
     assert abs(np.log2(eu[0] / eu[1]) - 1.0) < 0.1, eu
     rk = [_energy_drift("rk4", dt) for dt in (1e-4, 5e-5)]
     assert abs(np.log2(rk[0] / rk[1]) - 5.0) < 0.5, rk
@@ -132,7 +135,7 @@ def test_undamped_energy_conserved_to_the_order_of_the_solver() -> None:
 
 @pytest.mark.parametrize("name", ["boileau-rakheja-1998", "wan-schimmels-1995", "sbhm"])
 @pytest.mark.parametrize("solver", ["euler", "adaptive"])
-def test_settle_three_seconds_agrees_with_static(name: str, solver: str) -> None:
+def test_settle_three_seconds_agrees_with_static(name: str, solver: Method) -> None:
     # After 3 s of damped settling the residual motion is below e^-30 of the initial
     # sag (slowest mode decays at > 10 1/s), so the state at t = 0 must equal the static
     # equilibrium. Peaks then agree to round-off for Euler (same steps from the same
@@ -165,14 +168,14 @@ def test_euler_stability_bound_of_a_damped_oscillator() -> None:
     eq = sbhm.static_equilibrium(model)
     assert stable_step(model, eq.u, "euler") == pytest.approx(2 * zeta / w, rel=1e-9)
     with pytest.raises(sbhm.InputError, match="largest stable step is"):
-        sbhm.simulate(model, None, dt=1.01 * 2 * zeta / w, duration=0.01)
-    sbhm.simulate(model, None, dt=0.99 * 2 * zeta / w, duration=0.01)
+        sbhm.simulate(model, None, solver="euler", dt=1.01 * 2 * zeta / w, duration=0.01)
+    sbhm.simulate(model, None, solver="euler", dt=0.99 * 2 * zeta / w, duration=0.01)
 
 
 def test_refuses_step_above_stability_bound() -> None:
     model = sbhm.load_model("boileau-rakheja-1998", seat=True)
     with pytest.raises(sbhm.InputError, match=r"dt = 0.01 s is above the stability bound.*largest stable step is"):
-        sbhm.simulate(model, sbhm.upthrow(), dt=0.01)
+        sbhm.simulate(model, sbhm.upthrow(), solver="euler", dt=0.01)
 
 
 def test_divergence_reports_time_and_element() -> None:
@@ -185,14 +188,14 @@ def test_divergence_reports_time_and_element() -> None:
         (sbhm.Element("softening", sbhm.BASE, "mass", SpringDamper(unstable, 0.0)),),
     )
     with pytest.raises(sbhm.DivergenceError) as info:
-        sbhm.simulate(model, sbhm.upthrow(), duration=0.5, dt=1e-5)
+        sbhm.simulate(model, sbhm.upthrow(), duration=0.5, solver="euler", dt=1e-5)
     assert "softening" in info.value.where or "mass" in info.value.where
     assert 0.0 < info.value.time < 0.5
 
 
 @pytest.mark.parametrize("name", LINEAR)
 @pytest.mark.parametrize("solver,dt", [("rk4", 1e-4), ("adaptive", None)])
-def test_higher_order_solvers_are_far_inside_the_issue_tolerance(name: str, solver: str, dt: float | None) -> None:
+def test_higher_order_solvers_are_far_inside_the_issue_tolerance(name: str, solver: Method, dt: float | None) -> None:
     # The 0.2 % of the issue is Euler's budget; RK4 at 1e-4 s (error ~ (w h)^4) and the
     # adaptive solver at rtol 1e-6 (with peak refinement) must be within 1e-4 of exact.
     peaks = _peaks(name, solver, dt)
@@ -210,9 +213,9 @@ def test_adaptive_earns_its_keep_on_the_upthrow(name: str, seat: bool | None, ve
     # (counted, not timed; the count includes the peak-refinement evaluations).
     model = sbhm.load_model(name, seat=seat)
     exc = sbhm.upthrow(peak_velocity=velocity)
-    ref = sbhm.simulate(model, exc, dt=1e-6, output_dt=None).peaks()
+    ref = sbhm.simulate(model, exc, solver="euler", dt=1e-6, output_dt=None).peaks()
     ada = sbhm.simulate(model, exc, solver="adaptive", output_dt=None)
-    euler_evals = sbhm.simulate(model, exc, dt=1e-5, output_dt=None).solver.rhs_evaluations
+    euler_evals = sbhm.simulate(model, exc, solver="euler", dt=1e-5, output_dt=None).solver.rhs_evaluations
     for s, peak in ref.items():
         got = ada.peaks()[s]
         scale = max(peak.max_compression_N, peak.max_tension_N)
@@ -223,7 +226,13 @@ def test_adaptive_earns_its_keep_on_the_upthrow(name: str, seat: bool | None, ve
 
 def test_stability_bound_of_an_undamped_oscillator() -> None:
     # RK4's stability region meets the imaginary axis at |h w| = 2 sqrt(2); explicit Euler
-    # is never stable there, and sbhm bounds it at h w = 0.1 (documented rule).
+    # is never stable there: it grows the amplitude by (1 + h^2 w^2)^(1/2) per step, so
+    # the bound keeps the growth over the run's steps n = T/h + 1 below 1 %:
+    # (1 + h^2 w^2)^(n/2) <= 1.01, solved here by bisection (the module's closed form
+    # uses ln(1 + x) <= x, which is 1e-7 relative tighter at these h w). With no run
+    # length (T = inf) no growth is allowed: 0 but for the 1e-12 round-off allowance.
+    import math
+
     from sbhm.solvers.stability import stable_step
 
     m, k = 2.0, 8.0e5
@@ -233,4 +242,18 @@ def test_stability_bound_of_an_undamped_oscillator() -> None:
     )
     u = sbhm.static_equilibrium(model).u
     assert stable_step(model, u, "rk4") == pytest.approx(2 * np.sqrt(2) / w, rel=1e-6)
-    assert stable_step(model, u, "euler") == pytest.approx(0.1 / w, rel=1e-9)
+    assert stable_step(model, u, "euler") < 2e-6 / w
+    T = 0.5
+
+    def growth(h: float) -> float:
+        return (T / h + 1) / 2 * math.log1p((h * w) ** 2)
+
+    lo, hi = 0.0, 1.0 / w
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if growth(mid) <= math.log(1.01) else (lo, mid)
+    bound = stable_step(model, u, "euler", run_time=T)
+    assert bound == pytest.approx(lo, rel=1e-5)
+    assert bound <= lo
+    # far below the old per-step rule h w <= 0.1, which allowed e^(n (h w)^2 / 2) = e^250 over 50 000 steps
+    assert bound * w < 1e-3
