@@ -71,7 +71,7 @@ def test_simulate_assess_json_and_files(tmp_path: Path) -> None:
     )
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert set(data) == {"model", "solver", "sections", "elements", "criteria"}
+    assert set(data) == {"model", "solver", "warnings", "sections", "elements", "criteria"}
     assert set(data["criteria"]) == NAMES
     for entry in data["criteria"].values():
         assert set(entry) == {"value", "limit", "unit", "source", "passed", "margin"}

@@ -64,9 +64,9 @@ def test_variants_equal_single_runs_of_the_same_parameters() -> None:
         },
     )
     assert variants.runs == 3
-    table = sbhm.simulate_batch(variants, sbhm.upthrow(peak_velocity=8.0), duration=0.1)
+    table = sbhm.simulate_batch(variants, sbhm.upthrow(peak_velocity=8.0), duration=0.1, solver="euler")
     for i in range(3):
-        single = sbhm.simulate(variants.model_at(i), sbhm.upthrow(peak_velocity=8.0), duration=0.1, output_dt=None)
+        single = sbhm.simulate(variants.model_at(i), sbhm.upthrow(peak_velocity=8.0), duration=0.1, solver="euler", output_dt=None)
         for name, peak in single.peaks().items():
             assert table.loc[i, f"{name}.max_compression_N"] == pytest.approx(peak.max_compression_N, rel=1e-12)
             assert table.loc[i, f"{name}.max_tension_N"] == pytest.approx(peak.max_tension_N, rel=1e-12, abs=1e-9)
@@ -114,7 +114,7 @@ def test_variants_stability_and_equilibrium_checked_per_run() -> None:
     model = sbhm.load_model("boileau-rakheja-1998", seat=True)
     stiff = sbhm.model_variants(model, {"seat_base.k": [1e6, 1e12]})
     with pytest.raises(sbhm.InputError, match="run 1 of the variants"):
-        sbhm.simulate_batch(stiff, sbhm.upthrow(), duration=0.01)
+        sbhm.simulate_batch(stiff, sbhm.upthrow(), duration=0.01, solver="euler")
 
 
 @pytest.mark.parametrize("kind", ["models", "variants"])
@@ -156,11 +156,12 @@ def test_batch_element_columns_only_where_no_section_has_the_name() -> None:
 
 def test_diverging_run_is_recorded_not_raised_when_asked() -> None:
     # a negative-stiffness table grows without bound (as in test_solvers); beside it, the
-    # same structure with a positive table runs normally
+    # same structure with a positive table runs normally (damped: explicit Euler is
+    # refused on an undamped oscillator over a run this long)
     def one_mass(force: tuple[float, float]) -> sbhm.Model:
         table = sbhm.TabulatedForce((-1.0, 1.0), force)
         return sbhm.Model("one", (sbhm.Node("mass", 1.0),),
-                          (sbhm.Element("spring", sbhm.BASE, "mass", sbhm.SpringDamper(table, 0.0)),),
+                          (sbhm.Element("spring", sbhm.BASE, "mass", sbhm.SpringDamper(table, 50.0)),),
                           (sbhm.Section("spring", ("spring",)),))
 
     models = [one_mass((-1e5, 1e5)), one_mass((1e9, -1e9))]

@@ -267,9 +267,9 @@ def test_bad_settings_and_names_are_input_errors(default, references) -> None:  
 
 def test_multi_start_is_deterministic(default, references) -> None:  # type: ignore[no-untyped-def]
     one = references[1].select(["lumbar"])
-    # the default solver (the paper's Euler at 1e-5 s; the reference grid is every 10th step)
-    a = fit(default, one, elements=["lumbar"], starts=3, seed=5)
-    b = fit(default, one, elements=["lumbar"], starts=3, seed=5)
+    # the paper's Euler at its default 1e-5 s (the reference grid is every 10th step)
+    a = fit(default, one, elements=["lumbar"], starts=3, seed=5, solver="euler")
+    b = fit(default, one, elements=["lumbar"], starts=3, seed=5, solver="euler")
     assert a.settings["solver"] == "euler" and a.settings["dt"] == 1e-5
     assert len(a.start_costs) == 3
     assert np.array_equal(a.values, b.values) and a.start_costs == b.start_costs

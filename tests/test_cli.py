@@ -99,7 +99,7 @@ def test_models_json(runner: CliRunner) -> None:
 
 @pytest.mark.parametrize("name", sbhm.MODEL_NAMES)
 def test_simulate_each_model(runner: CliRunner, name: str) -> None:
-    result = run(runner, "simulate", "--model", name, *SHORT)
+    result = run(runner, "simulate", "--model", name, *SHORT, "--solver", "euler")
     ok(result)
     out = result.stdout
     header = out.splitlines()[0]
@@ -112,11 +112,11 @@ def test_simulate_each_model(runner: CliRunner, name: str) -> None:
 
 
 def test_json_has_exactly_the_documented_keys(runner: CliRunner) -> None:
-    result = run(runner, "simulate", "--model", "wan-schimmels-1995", *SHORT, "--json")
+    result = run(runner, "simulate", "--model", "wan-schimmels-1995", *SHORT, "--solver", "euler", "--json")
     ok(result)
     assert result.stderr == ""
     data = json.loads(result.stdout)  # stdout holds the JSON object and nothing else
-    assert set(data) == {"model", "solver", "sections", "elements"}
+    assert set(data) == {"model", "solver", "warnings", "sections", "elements"}
     assert data["model"] == "wan-schimmels-1995"
     assert set(data["solver"]) == {"method", "dt", "steps", "rhs_evaluations"}
     assert data["solver"]["method"] == "euler"
@@ -157,7 +157,7 @@ def test_adaptive_json_dt_is_null(runner: CliRunner) -> None:
         ["--excitation", "sine", "--amplitude", "1", "--frequency", "5"],
         ["--solver", "rk4"],
         ["--solver", "rk4", "--dt", "5e-5"],
-        ["--dt", "5e-6"],
+        ["--solver", "euler", "--dt", "5e-6"],
         ["--settle", "0.05"],
     ],
     ids=["upthrow-options", "none", "halfsine", "sine", "rk4", "rk4-dt", "euler-dt", "settle-seconds"],
@@ -249,7 +249,7 @@ def test_out_writes_three_files(runner: CliRunner, tmp_path: Path) -> None:
     assert len(rows) == 501  # 0.05 s every 1e-4 s (default --output-dt), both ends
     assert (out / "forces.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     peaks = json.loads((out / "peaks.json").read_text())
-    assert set(peaks) == {"model", "solver", "sections", "elements"}
+    assert set(peaks) == {"model", "solver", "warnings", "sections", "elements"}
 
 
 def test_out_with_json_keeps_stdout_pure(runner: CliRunner, tmp_path: Path) -> None:

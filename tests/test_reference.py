@@ -171,7 +171,7 @@ def test_divergence_is_reported_at_the_same_step_and_element_as_the_reference(se
         _reference(model, exc, 0.5, settle)
     with pytest.raises(sbhm.DivergenceError) as compiled:
         sbhm.simulate(
-            model, exc, duration=0.5, dt=DT, settle="static" if settle is None else settle, output_dt=None
+            model, exc, duration=0.5, solver="euler", dt=DT, settle="static" if settle is None else settle, output_dt=None
         )
     assert compiled.value.time == pytest.approx(python.value.time, abs=1e-3 * DT)
     assert compiled.value.where == f"element {python.value.where!r}"

@@ -15,14 +15,14 @@ import sbhm
 @pytest.fixture(scope="module")
 def run() -> sbhm.Result:
     model = sbhm.load_model("boileau-rakheja-1998", seat=True)
-    return sbhm.simulate(model, sbhm.upthrow(peak_velocity=5.0), duration=0.2, output_dt=1e-3)
+    return sbhm.simulate(model, sbhm.upthrow(peak_velocity=5.0), duration=0.2, solver="euler", output_dt=1e-3)
 
 
 def test_peaks_come_from_every_step_not_from_samples(run: sbhm.Result) -> None:
     # The same run sampled every 1e-5 s: the decimated run must report the same peaks
     # (taken at every step), which the 1 ms samples alone cannot reach.
     fine = sbhm.simulate(sbhm.load_model("boileau-rakheja-1998", seat=True), sbhm.upthrow(peak_velocity=5.0),
-                         duration=0.2, output_dt=1e-5)
+                         duration=0.2, solver="euler", output_dt=1e-5)
     for name, peak in run.peaks().items():
         f = fine.section(name)
         assert peak.max_compression_N == pytest.approx(max(f.max(), 0.0), rel=1e-12)
@@ -34,7 +34,7 @@ def test_peaks_come_from_every_step_not_from_samples(run: sbhm.Result) -> None:
 
 def test_peaks_only_run_matches_recorded_run(run: sbhm.Result) -> None:
     bare = sbhm.simulate(sbhm.load_model("boileau-rakheja-1998", seat=True), sbhm.upthrow(peak_velocity=5.0),
-                         duration=0.2, output_dt=None)
+                         duration=0.2, solver="euler", output_dt=None)
     assert bare.time.size == 0
     np.testing.assert_array_equal(bare.peak_array, run.peak_array)
 
@@ -70,7 +70,7 @@ def test_to_pandas_and_files(run: sbhm.Result, tmp_path) -> None:  # type: ignor
     with pytest.raises(sbhm.InputError, match=".csv or .parquet"):
         run.save(tmp_path / "ts.xlsx")
     peaks = json.loads(run.save_peaks(tmp_path / "peaks.json").read_text())
-    assert set(peaks) == {"model", "solver", "sections", "elements"}
+    assert set(peaks) == {"model", "solver", "warnings", "sections", "elements"}
     assert peaks["sections"]["lumbar"]["max_compression_N"] == run.peaks()["lumbar"].max_compression_N
 
 

@@ -11,11 +11,10 @@ from sbhm._checks import finite
 from sbhm.errors import DivergenceError, InputError
 from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
-from sbhm.simulate import DEFAULT_DT, METHODS, _where, settle_seconds
+from sbhm.simulate import ADAPTIVE_DT, DEFAULT_DT, DEFAULT_SOLVER, METHODS, _where, settle_seconds
 from sbhm.solvers import kernel as K
-from sbhm.solvers.linear import packed_tangents, state_matrices
 from sbhm.solvers.packing import PackedExcitation, pack_excitation, pack_model
-from sbhm.solvers.stability import stable_step, stable_steps
+from sbhm.solvers.stability import check_step, run_bound, run_bounds
 from sbhm.solvers.static import static_equilibrium
 from sbhm.variants import ModelVariants
 
@@ -30,7 +29,7 @@ def simulate_batch(
     excitations: Excitation | Sequence[Excitation],
     *,
     duration: float = 0.5,
-    solver: Literal["euler", "rk4", "adaptive"] = "euler",
+    solver: Literal["euler", "rk4", "adaptive"] = DEFAULT_SOLVER,
     dt: float | None = None,
     settle: Literal["static"] | float = "static",
     workers: int | None = None,
@@ -92,6 +91,8 @@ def simulate_batch(
     duration = finite("duration [s]", duration, minimum=0.0, strict=True)
     t_settle = settle_seconds(settle)
     if solver == "adaptive":
+        if dt is not None:
+            raise InputError(ADAPTIVE_DT)
         for name, value in (("rtol", rtol), ("atol", atol), ("max_step [s]", max_step), ("event_tol [s]", event_tol)):
             finite(name, value, minimum=0.0, strict=True)
         step = 0.0  # no fixed step, no step bound
@@ -108,10 +109,11 @@ def simulate_batch(
     if workers is not None:
         numba.set_num_threads(workers)
     try:
+        run_time = duration + (t_settle or 0.0)
         if isinstance(models, ModelVariants):
-            arrays = _variant_arrays(models, solver, step)
+            arrays = _variant_arrays(models, solver, step, run_time)
         else:
-            arrays = _model_arrays([models] if isinstance(models, Model) else list(models), solver, step)
+            arrays = _model_arrays([models] if isinstance(models, Model) else list(models), solver, step, run_time)
         structure, minv, ep, tx, ty, u_eq, p_eq = (_broadcast(a, runs) if isinstance(a, np.ndarray) else a for a in arrays)
         if t_settle is not None:  # start unstressed at rest
             u_eq, p_eq = np.zeros_like(u_eq), np.zeros_like(p_eq)
@@ -174,7 +176,7 @@ def _broadcast(arr: np.ndarray, runs: int) -> np.ndarray:
     return np.ascontiguousarray(np.broadcast_to(arr, (runs,) + arr.shape[1:]) if arr.shape[0] == 1 else arr)
 
 
-def _model_arrays(model_list: list[Model], solver: str, step: float) -> tuple:  # type: ignore[type-arg]
+def _model_arrays(model_list: list[Model], solver: str, step: float, run_time: float) -> tuple:  # type: ignore[type-arg]
     """Stacked arrays of ``Model`` objects, each with its own (scipy) static equilibrium."""
     packed = [pack_model(m) for m in model_list]
     first = packed[0]
@@ -189,14 +191,10 @@ def _model_arrays(model_list: list[Model], solver: str, step: float) -> tuple:  
         if not same:
             raise InputError(f"models[{i}] differs in structure from models[0]; a batch needs one structure")
     u_eq, p_eq = [], []
-    for m in model_list:
+    for m, p in zip(model_list, packed):
         eq = static_equilibrium(m)
-        bound = stable_step(m, eq.u, solver) if solver != "adaptive" else np.inf
-        if step > bound:
-            raise InputError(
-                f"dt = {step:g} s is above the stability bound of {solver} for model {m.name!r}: "
-                f"the largest stable step is {bound:.3g} s"
-            )
+        if solver != "adaptive":
+            check_step(step, run_bound(p, eq.u, solver, run_time), solver, f"model {m.name!r}", run_time)
         u_eq.append(eq.u)
         p_eq.append(eq.pset)
     return (
@@ -210,7 +208,7 @@ def _model_arrays(model_list: list[Model], solver: str, step: float) -> tuple:  
     )
 
 
-def _variant_arrays(variants: ModelVariants, solver: str, step: float) -> tuple:  # type: ignore[type-arg]
+def _variant_arrays(variants: ModelVariants, solver: str, step: float, run_time: float) -> tuple:  # type: ignore[type-arg]
     """Arrays of :class:`ModelVariants`: compiled static equilibrium of every run from the
     base model's, vectorised stability check."""
     base = variants.packed
@@ -223,17 +221,11 @@ def _variant_arrays(variants: ModelVariants, solver: str, step: float) -> tuple:
         r = int(np.flatnonzero(~ok)[0])
         raise InputError(f"run {r} of the variants has no static equilibrium under gravity; check its parameters")
     if solver != "adaptive":
-        Kt, Ct = packed_tangents(base.ei, variants.ep, base.tx, variants.ty, u_eq, closed=True)
-        bounds = stable_steps(state_matrices(variants.minv, Kt, Ct), solver)
-    else:
-        bounds = np.full(runs, np.inf)
-    too_big = np.flatnonzero(step > bounds)
-    if too_big.size:
-        r = int(too_big[0])
-        raise InputError(
-            f"dt = {step:g} s is above the stability bound of {solver} for run {r} of the variants: "
-            f"the largest stable step there is {bounds[r]:.3g} s"
-        )
+        bounds = run_bounds(variants.minv, base.ei, variants.ep, base.tx, variants.ty, u_eq, solver, run_time)
+        too_big = np.flatnonzero(step > bounds)
+        if too_big.size:
+            r = int(too_big[0])
+            check_step(step, float(bounds[r]), solver, f"run {r} of the variants", run_time)
     p_eq = np.zeros((runs, base.ei.shape[0]))
     for e in np.flatnonzero((base.ei[:, 2] == K.KIND_ABSORBER) & (base.ep[:, 3] < 0)):
         lo, up = base.ei[e, 0], base.ei[e, 1]

@@ -344,7 +344,7 @@ def simulate_command(
     column: Optional[str] = typer.Option(None, "--column", metavar="NAME", help="Table / csv: the signal column's header name when the file has several."),
     duration: float = typer.Option(0.5, "--duration", "-d", metavar="S", help="Length in s of the reported window after settling."),
     solver: SolverKind = typer.Option(
-        SolverKind.euler, "--solver",
+        SolverKind.adaptive, "--solver",
         help="euler (the paper's explicit Euler, dt 1e-5 s), rk4 (dt 1e-4 s) or adaptive (Dormand-Prince 5(4), error controlled).",
     ),
     dt: Optional[float] = typer.Option(

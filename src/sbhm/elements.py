@@ -290,7 +290,11 @@ class CrushAbsorber:
     crushes at that constant force and the set grows (absorbing ``crush_force * dp``
     [J]); it unloads elastically from the set; once the set reaches ``stroke`` [m] it
     bottoms and further compression stiffens with ``bottoming_stiffness`` [N/m].
-    An optional linear ``damping`` [N s/m] acts in parallel.
+    A linear ``damping`` [N s/m] acts in parallel; it defaults to 0 (none), and then a
+    seat on the absorber rings undamped on its elastic stiffness once the body has lifted
+    off (explicit Euler amplifies such a mode at every step and is refused on it). Give a
+    realistic value: the project's examples use 2 000 N s/m, the project's own value (that
+    of the default seat mount, damping ratio 0.29 for 12 kg on 1.0e6 N/m).
     """
 
     stiffness: float

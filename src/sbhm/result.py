@@ -79,6 +79,9 @@ class Result:
     peak_array: np.ndarray  # (5, elements + sections), rows as in Peak
     deflection_array: np.ndarray | None = None  # (2, elements), rows as in DeflectionRange
     roles: Roles = Roles()  # the model's roles (which node is the head, ...)
+    #: one sentence each: what the caller should know about this run (an excitation that
+    #: misses the window, a step too large for the deflections reached, the solver used)
+    warnings: tuple[str, ...] = ()
 
     # ------------------------------------------------------------------ peaks
     def peaks(self, kind: Literal["sections", "elements"] = "sections") -> dict[str, Peak]:
@@ -113,10 +116,11 @@ class Result:
         return pd.DataFrame(rows).set_index(["kind", "name"])
 
     def peaks_dict(self) -> dict[str, Any]:
-        """The JSON form: model, solver, and ``sections``/``elements`` peak tables."""
+        """The JSON form: model, solver, warnings, and ``sections``/``elements`` peak tables."""
         return {
             "model": self.model_name,
             "solver": asdict(self.solver),
+            "warnings": list(self.warnings),
             "sections": {n: asdict(p) for n, p in self.peaks("sections").items()},
             "elements": self._element_peaks_dict(),
         }

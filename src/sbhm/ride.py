@@ -12,7 +12,7 @@ from sbhm.errors import InputError
 from sbhm.excitation import Excitation, PiecewiseAcceleration
 from sbhm.model import BASE, Model
 from sbhm.result import SolverInfo
-from sbhm.simulate import simulate
+from sbhm.simulate import DEFAULT_SOLVER, simulate
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ def ride(
     excitation: Excitation,
     *,
     duration: float | None = None,
-    solver: Literal["euler", "rk4", "adaptive"] = "rk4",
+    solver: Literal["euler", "rk4", "adaptive"] = DEFAULT_SOLVER,
     dt: float | None = None,
     sample_rate: float = 1000.0,
     weighting: Literal["k", "d"] = "k",
@@ -79,8 +79,9 @@ def ride(
     duration : float, optional
         Seconds to simulate; default: to the last sample of a record excitation.
     solver, dt
-        As :func:`sbhm.simulate` (default RK4 at 1e-4 s: the vibration stays small and
-        smooth, and RK4 is 4th order).
+        As :func:`sbhm.simulate` (default ``adaptive``: on a 60 s band-limited noise record
+        at 1 kHz through the SBHM it took 5x fewer right-hand-side evaluations than RK4 at
+        1e-4 s, with the same head a_w to 1e-8 relative; measured once, project's own).
     sample_rate : float
         Rate [Hz] at which the responses are stored and evaluated (>= 250 Hz for the
         weighting filters; default 1 kHz). Memory grows with ``duration * sample_rate``.

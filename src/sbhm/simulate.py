@@ -3,25 +3,36 @@
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Literal
 
 import numpy as np
 
 from sbhm._checks import finite
 from sbhm.errors import DivergenceError, InputError
-from sbhm.excitation import Excitation, no_motion
+from sbhm.excitation import Excitation, HalfSine, PiecewiseAcceleration, no_motion
 from sbhm.model import Model
 from sbhm.result import Result, SolverInfo
 from sbhm.solvers import kernel as K
 from sbhm.solvers.packing import pack_excitation, pack_model
-from sbhm.solvers.stability import stable_step
+from sbhm.solvers.stability import check_step, floor_digits, reached_bound, run_bound
 from sbhm.solvers.static import static_equilibrium
 
 Method = Literal["euler", "rk4", "adaptive"]
 METHODS: tuple[str, ...] = ("euler", "rk4", "adaptive")
 
+#: the default solver: error-controlled (measured within 0.1 % of converged peaks on the
+#: roof impact, where the paper's Euler at 1e-5 s is 2.4 % off; README "Solvers")
+DEFAULT_SOLVER: Method = "adaptive"
 #: default fixed steps [s]: the paper's Euler step; RK4 is 4th order and needs fewer
 DEFAULT_DT = {"euler": 1e-5, "rk4": 1e-4}
+#: what every Euler result says about itself (``Result.warnings``)
+EULER_NOTE = "euler, the paper's method; adaptive is more accurate"
+#: the refusal of a fixed step given to the adaptive solver
+ADAPTIVE_DT = (
+    "dt [s] applies to the fixed-step solvers euler and rk4, but solver is 'adaptive' (the default), "
+    "which chooses its own steps: pass solver='euler' or solver='rk4' with dt, or leave dt out"
+)
 DEFAULT_OUTPUT_DT = 1e-4  # [s]
 #: refuse runs beyond these (a mistyped number, not a study): ~10 min of compute
 MAX_STEPS = 2_000_000_000
@@ -34,7 +45,7 @@ def simulate(
     excitation: Excitation | None = None,
     *,
     duration: float = 0.5,
-    solver: Method = "euler",
+    solver: Method = DEFAULT_SOLVER,
     dt: float | None = None,
     settle: Literal["static"] | float = "static",
     output_dt: float | None = DEFAULT_OUTPUT_DT,
@@ -54,13 +65,18 @@ def simulate(
     duration : float
         Window length [s] after settling (default 0.5 s: the paper's 3.5 s less 3 s);
         fixed-step runs take the nearest whole number of steps (and so does ``settle``).
-    solver : {"euler", "rk4", "adaptive"}
-        ``euler`` is the paper's explicit Euler (default ``dt = 1e-5`` s); ``rk4``
-        classical Runge–Kutta (default ``dt = 1e-4`` s); ``adaptive`` Dormand–Prince 5(4)
-        with error control (``rtol``, ``atol`` [SI units], ``max_step`` [s]), landing on
-        excitation breakpoints and law switches (within ``event_tol`` [s]).
+    solver : {"adaptive", "euler", "rk4"}
+        ``adaptive`` (default) Dormand–Prince 5(4) with error control (``rtol``, ``atol``
+        [SI units], ``max_step`` [s]), landing on excitation breakpoints and law switches
+        (within ``event_tol`` [s]); ``euler`` the paper's explicit Euler (default
+        ``dt = 1e-5`` s; its result says so in ``Result.warnings``); ``rk4`` classical
+        Runge–Kutta (default ``dt = 1e-4`` s).
     dt : float, optional
-        Fixed step [s]; refused above the explicit stability bound of the linearised model.
+        Fixed step [s] of ``euler`` and ``rk4`` (refused with ``adaptive``); refused (:class:`InputError`, naming the largest stable step) above
+        the stability bound over the whole run (:func:`sbhm.solvers.stability.run_bound`:
+        every law at its stiffest slope, contacts open and closed, growth of every mode
+        below 1 % over the run's steps). A run whose deflections went past its tables'
+        knots, where that bound is exceeded, warns.
     settle : "static" or float
         ``"static"``: start at rest at the static equilibrium. A number ``T`` [s]: start
         unstressed at rest and integrate ``T`` seconds of gravity alone first (paper: 3 s).
@@ -71,6 +87,10 @@ def simulate(
     Returns
     -------
     Result
+        ``Result.warnings`` holds one sentence per thing to know, each also issued with
+        :func:`warnings.warn` (``UserWarning``) except the note on Euler: an excitation
+        that moves the base only after the window, a record that ends before it (the base
+        keeps its last velocity), a fixed step above the bound of the deflections reached.
     """
     if not isinstance(model, Model):
         raise InputError(f"model must be a sbhm Model (see sbhm.load_model), got {type(model).__name__}")
@@ -84,6 +104,7 @@ def simulate(
         if output_dt > duration:
             raise InputError(f"output_dt [s] must not exceed duration = {duration:g} s, got {output_dt:g}")
 
+    notes = excitation_warnings(exc, duration)
     packed = pack_model(model)
     pexc = pack_excitation(exc)
     eq = static_equilibrium(model)
@@ -93,6 +114,8 @@ def simulate(
         u0, v0, p0 = np.zeros_like(eq.u), np.zeros_like(eq.u), np.zeros(len(model.elements))
 
     if solver == "adaptive":
+        if dt is not None:  # since adaptive became the default, a dt alone must not be dropped unseen
+            raise InputError(ADAPTIVE_DT)
         for name, value in (("rtol", rtol), ("atol", atol), ("max_step [s]", max_step), ("event_tol [s]", event_tol)):
             finite(name, value, minimum=0.0, strict=True)
         n_rec = 0 if output_dt is None else int(math.floor(duration / output_dt + 1e-9)) + 1
@@ -112,12 +135,8 @@ def simulate(
         info = SolverInfo("adaptive", None, int(n_steps), int(rhs_evals))
     else:
         step = DEFAULT_DT[solver] if dt is None else finite("dt [s]", dt, minimum=0.0, strict=True)
-        bound = stable_step(model, eq.u, solver)
-        if step > bound:
-            raise InputError(
-                f"dt = {step:g} s is above the stability bound of {solver} for model {model.name!r}: "
-                f"the largest stable step is {bound:.3g} s"
-            )
+        run_time = duration + (t_settle or 0.0)  # the run has at most run_time / step + 1 steps
+        check_step(step, run_bound(packed, eq.u, solver, run_time), solver, f"model {model.name!r}", run_time)
         n_window = int(round(duration / step))
         n_settle = 0 if t_settle is None else int(round(t_settle / step))
         if n_window < 1:
@@ -139,9 +158,21 @@ def simulate(
         fail_t = fail_step * step
         times = np.arange(n_rec) * stride * step
         info = SolverInfo(solver, step, n_settle + n_window, int(rhs_evals))
+        if status == K.STATUS_OK:
+            reached = reached_bound(packed, eq.u, solver, run_time, np.asarray(drange))
+            if step > reached:
+                notes.append(
+                    f"dt = {step:g} s is above the stability bound of {solver} at the deflections this run reached "
+                    f"(past the knots of its tables, where the slopes keep rising): the largest stable step there is "
+                    f"{floor_digits(reached):.3g} s, so its results may be wrong; use a smaller dt or solver='adaptive'"
+                )
 
     if status != K.STATUS_OK:
         raise DivergenceError(float(fail_t), _where(packed, int(where)))
+    for note in notes:
+        warnings.warn(note, UserWarning, stacklevel=2)
+    if solver == "euler":
+        notes.append(EULER_NOTE)
 
     nn, ne, ns = len(packed.node_names), len(packed.element_names), len(packed.section_names)
     rec = np.asarray(rec)
@@ -162,6 +193,43 @@ def simulate(
         peak_array=np.asarray(peaks),
         deflection_array=np.asarray(drange),
         roles=model.roles,
+        warnings=tuple(notes),
+    )
+
+
+def excitation_warnings(excitation: Excitation, duration: float) -> list[str]:
+    """Sentences on an excitation that does not fit the window ``[0, duration]`` [s]: one
+    that first moves the base at or after the window's end, and a tabulated record whose
+    last sample comes before it (after it the acceleration is 0: the base keeps its last
+    velocity, docs/physics.md §5). Empty when the excitation fits."""
+    if isinstance(excitation, HalfSine):
+        if excitation.start >= duration:
+            return [_late(excitation.label, excitation.start, duration)]
+        return []
+    if not isinstance(excitation, PiecewiseAcceleration):
+        return []
+    moving = np.flatnonzero((excitation.a != 0.0) | (excitation.s != 0.0))
+    if moving.size and excitation.t[moving[0]] >= duration:
+        return [_late(excitation.label, float(excitation.t[moving[0]]), duration)]
+    t_end = float(excitation.t[-1])
+    if excitation.t.size > 1 and excitation.a[-1] == 0.0 and excitation.s[-1] == 0.0 and t_end < duration:
+        v_end = float(excitation.v[-1])
+        after = (
+            "the base stays at rest at its last position"
+            if abs(v_end) <= 1e-9 * float(np.max(np.abs(excitation.v)))  # 0 but for round-off
+            else f"the base moves on at its last velocity, {v_end:.4g} m/s"
+        )
+        return [
+            f"the {excitation.label} ends at t = {t_end:g} s, before the end of the {duration:g} s window: "
+            f"after its last sample {after}; shorten duration or give a longer record"
+        ]
+    return []
+
+
+def _late(label: str, start: float, duration: float) -> str:
+    return (
+        f"the excitation ({label}) first moves the base at t = {start:g} s, not before the end of the "
+        f"{duration:g} s window, so the window holds no base motion; lengthen duration or start the excitation earlier"
     )
 
 

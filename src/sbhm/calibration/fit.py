@@ -83,7 +83,7 @@ from sbhm.calibration.reference import ReferenceCase, channel_kind
 from sbhm.elements import TabulatedForce, TabulatedStiffness
 from sbhm.errors import DivergenceError, InputError
 from sbhm.model import Model
-from sbhm.simulate import DEFAULT_DT, METHODS, settle_seconds
+from sbhm.simulate import DEFAULT_DT, DEFAULT_SOLVER, METHODS, settle_seconds
 
 if TYPE_CHECKING:  # pragma: no cover
     from sbhm.calibration.iso18571 import Rating
@@ -651,7 +651,7 @@ def compare(
     *,
     channels: Sequence[str] | None = None,
     weights: Mapping[str, float] | None = None,
-    solver: Literal["euler", "rk4", "adaptive"] = "euler",
+    solver: Literal["euler", "rk4", "adaptive"] = DEFAULT_SOLVER,
     dt: float | None = None,
     settle: Literal["static"] | float = "static",
 ) -> tuple[ChannelScore, ...]:
@@ -895,7 +895,7 @@ def fit(
     free_linear: bool = False,
     literature_bounds: bool = False,
     max_ratio: float = 10.0,
-    solver: Literal["euler", "rk4", "adaptive"] = "euler",
+    solver: Literal["euler", "rk4", "adaptive"] = DEFAULT_SOLVER,
     dt: float | None = None,
     settle: Literal["static"] | float = "static",
     starts: int = 1,
@@ -925,7 +925,7 @@ def fit(
         Weight per channel (``{"lumbar": 1, "cervical": 0.5}``), per case name, or per
         ``"case/channel"``; default 1.
     solver, dt, settle
-        As :func:`sbhm.simulate` (default: the paper's Euler at 1e-5 s, static start).
+        As :func:`sbhm.simulate` (default: the adaptive solver, static start).
     starts, seed
         Number of starts (the first is the model's own tables) and the seed of the others.
     tolerance : float
