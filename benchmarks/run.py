@@ -237,7 +237,7 @@ def python_baseline(model: sbhm.Model, exc, settle: float, window: float, peaks_
     )
     seconds = time.perf_counter() - t0
     if peaks_check:
-        res = sbhm.simulate(model, exc, duration=window, dt=DT, settle=settle, output_dt=None)
+        res = sbhm.simulate(model, exc, duration=window, solver="euler", dt=DT, settle=settle, output_dt=None)
         rel = np.max(np.abs(ref["peaks"] - res.peak_array) / np.maximum(np.abs(res.peak_array), 1.0))
         print(f"  pure Python vs sbhm on the short run: max relative peak difference {rel:.2e}")
     return seconds, n_settle + n_window

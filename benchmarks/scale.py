@@ -30,21 +30,21 @@ model = sbhm.load_model("sbhm")
 exc = sbhm.upthrow(peak_velocity=10.0)
 out = {}
 if case["kind"] == "baseline":
-    sbhm.simulate(model, exc, duration=0.01, output_dt=None)
+    sbhm.simulate(model, exc, duration=0.01, output_dt=None, solver="euler")
 elif case["kind"] == "batch":
     n = case["runs"]
     rng = np.random.default_rng(0)
     params = {"seat_base.damping": rng.uniform(1000, 4000, n), "head.mass": rng.uniform(4.5, 6.0, n),
               "lumbar.table_scale": rng.uniform(0.8, 1.3, n)}
     warm = sbhm.model_variants(model, {k: v[:2] for k, v in params.items()})
-    sbhm.simulate_batch(warm, exc, duration=0.01)
+    sbhm.simulate_batch(warm, exc, duration=0.01, solver="euler")
     t = time.perf_counter()
-    table = sbhm.simulate_batch(sbhm.model_variants(model, params), exc, duration=case["window"])
+    table = sbhm.simulate_batch(sbhm.model_variants(model, params), exc, duration=case["window"], solver="euler")
     out["wall"] = time.perf_counter() - t
     out["rows"] = len(table)
 elif case["kind"] == "series":
-    sbhm.simulate(model, exc, duration=0.01, output_dt=None)
-    res = sbhm.simulate(model, exc, duration=case["window"], output_dt=case["output_dt"])
+    sbhm.simulate(model, exc, duration=0.01, output_dt=None, solver="euler")
+    res = sbhm.simulate(model, exc, duration=case["window"], output_dt=case["output_dt"], solver="euler")
     out["samples"] = int(res.time.size)
     width = res.displacement.shape[1] * 3 + res.deflection.shape[1] * 2 + res.section_force.shape[1]
     out["stored_mib"] = res.time.size * width * 8 / 2**20
@@ -64,11 +64,11 @@ def kernel_time(window: float, repeats: int = 7) -> float:
 
     model = sbhm.load_model("sbhm")
     exc = sbhm.upthrow(peak_velocity=10.0)
-    sbhm.simulate(model, exc, duration=0.01, output_dt=None)
+    sbhm.simulate(model, exc, duration=0.01, output_dt=None, solver="euler")
     best = float("inf")
     for _ in range(repeats):
         t = time.perf_counter()
-        sbhm.simulate(model, exc, duration=window, output_dt=None)
+        sbhm.simulate(model, exc, duration=window, output_dt=None, solver="euler")
         best = min(best, time.perf_counter() - t)
     return best
 
