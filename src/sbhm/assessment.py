@@ -10,6 +10,7 @@ axial force only in a 1-D model), ``hic15`` and ``hic36`` (head acceleration, ki
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -87,8 +88,12 @@ def _filtered(name: str, time: np.ndarray, raw: np.ndarray, kind: str, enabled: 
 
 
 def _acceleration_criteria(
-    time: np.ndarray, seat: np.ndarray | None, head: np.ndarray | None, enabled: bool, out: dict, channels: dict, notes: list
+    time: np.ndarray, seat: np.ndarray | None, head: np.ndarray | None, enabled: bool, out: dict, channels: dict, notes: list,
+    *, simulated: bool,
 ) -> tuple[DriResult | None, HicResult | None, HicResult | None]:
+    """DRI, HIC and (for 1 s or more) the seat VDV. A simulated run starts at rest by
+    construction, so the ISO 2631-1 start-up check is off for it; for a measured record
+    its warning becomes a note (and no Python warning is raised twice)."""
     d = h15 = h36 = None
     if seat is not None:
         ch = _filtered("seat acceleration", time, seat, "seat_acceleration", enabled)
@@ -96,7 +101,11 @@ def _acceleration_criteria(
         d = dri(ch.filtered, time)
         out["dri"] = d.criterion()
         if time[-1] - time[0] >= 1.0:
-            vdv = vibration_metrics(ch.raw, sample_rate(time), "k").vdv
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                metrics = vibration_metrics(ch.raw, sample_rate(time), "k", check_start=not simulated)
+            notes.extend(f"iso2631_vdv: {w}" for w in metrics.warnings)
+            vdv = metrics.vdv
             out["iso2631_vdv"] = Criterion.make("iso2631_vdv", vdv, VDV_CAUTION_LOWER, "m/s^1.75", VDV_SOURCE)
         else:
             notes.append("iso2631_vdv needs a record of at least 1 s (ISO 2631-1 running r.m.s.)")
@@ -146,7 +155,7 @@ def assess(result: Result, *, filter: bool = True) -> Assessment:
     head = result.node(roles.head, "a") if roles.head is not None else None
     if head is None:
         notes.append("hic15, hic36: not computed; the model names no head node (roles.head)")
-    d, h15, h36 = _acceleration_criteria(result.time, seat, head, filter, criteria, channels, notes)
+    d, h15, h36 = _acceleration_criteria(result.time, seat, head, filter, criteria, channels, notes, simulated=True)
     lumbar = result.section(roles.lumbar) if roles.lumbar is not None else None
     if lumbar is None:
         notes.append("lumbar_compression: not computed; the model names no lumbar section (roles.lumbar)")
@@ -174,7 +183,7 @@ def assess_signal(time: Any, values: Any, kind: Kind, *, filter: bool = True) ->
     notes: list[str] = []
     d = h15 = h36 = None
     if kind == "acceleration":
-        d, h15, h36 = _acceleration_criteria(t, v, v, filter, criteria, channels, notes)
+        d, h15, h36 = _acceleration_criteria(t, v, v, filter, criteria, channels, notes, simulated=False)
     elif kind == "force":
         _force_criteria(t, v, v, filter, criteria, channels)
     else:

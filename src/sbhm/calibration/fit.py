@@ -68,6 +68,7 @@ from sbhm.elements import TabulatedStiffness
 from sbhm.errors import DivergenceError, InputError
 from sbhm.io import check_output_file, write_text_atomic
 from sbhm.model import Model
+from sbhm.simulate import DEFAULT_SOLVER
 
 #: residual value per sample (in NRMSE units) for a run that failed (diverged)
 _PENALTY = 10.0
@@ -282,7 +283,7 @@ def fit(
     free_linear: bool = False,
     literature_bounds: bool = False,
     max_ratio: float = 10.0,
-    solver: Literal["euler", "rk4", "adaptive"] = "euler",
+    solver: Literal["euler", "rk4", "adaptive"] = DEFAULT_SOLVER,
     dt: float | None = None,
     settle: Literal["static"] | float = "static",
     starts: int = 1,
@@ -313,7 +314,7 @@ def fit(
         Weight per channel (``{"lumbar": 1, "cervical": 0.5}``), per case name, or per
         ``"case/channel"``; default 1.
     solver, dt, settle
-        As :func:`sbhm.simulate` (default: the paper's Euler at 1e-5 s, static start).
+        As :func:`sbhm.simulate` (default: the adaptive solver, static start).
     starts, seed
         Number of starts (the first is the model's own tables) and the seed of the others.
     tolerance : float

@@ -22,7 +22,7 @@ from sbhm.calibration.channels import channel_kind, channel_series
 from sbhm.calibration.reference import ReferenceCase
 from sbhm.errors import InputError
 from sbhm.model import Model
-from sbhm.simulate import DEFAULT_DT, METHODS, settle_seconds
+from sbhm.simulate import DEFAULT_DT, DEFAULT_SOLVER, METHODS, settle_seconds
 
 if TYPE_CHECKING:  # pragma: no cover
     from sbhm.calibration.iso18571 import Rating
@@ -200,7 +200,7 @@ def compare(
     *,
     channels: Sequence[str] | None = None,
     weights: Mapping[str, float] | None = None,
-    solver: Literal["euler", "rk4", "adaptive"] = "euler",
+    solver: Literal["euler", "rk4", "adaptive"] = DEFAULT_SOLVER,
     dt: float | None = None,
     settle: Literal["static"] | float = "static",
 ) -> tuple[ChannelScore, ...]:

@@ -129,7 +129,7 @@ def calibrate_command(
     starts: int = typer.Option(1, "--starts", metavar="N", help="Starting points [-] (the model's tables first, then seeded perturbations)."),
     seed: int = typer.Option(0, "--seed", metavar="N", help="Seed of the extra starting points."),
     tolerance: float = typer.Option(0.10, "--tolerance", metavar="NRMSE", help="Success needs every channel's NRMSE [-] at or below this."),
-    solver: Solver = typer.Option(Solver.euler, "--solver", help="euler (default, dt 1e-5 s), rk4 or adaptive."),
+    solver: Solver = typer.Option(Solver.adaptive, "--solver", help="adaptive (default), euler (dt 1e-5 s) or rk4."),
     dt: Optional[float] = typer.Option(None, "--dt", metavar="S", help="Fixed step [s]."),
     out: Path = typer.Option(
         ..., "--out", metavar="FITTED.json", help="The fitted model with its provenance (sbhm.load_model and --model read it)."
@@ -193,7 +193,7 @@ def compare_command(
     tension_positive: bool = typer.Option(
         False, "--tension-positive", help="The reference forces are tension positive: convert them."
     ),
-    solver: Solver = typer.Option(Solver.euler, "--solver", help="euler (default), rk4 or adaptive."),
+    solver: Solver = typer.Option(Solver.adaptive, "--solver", help="adaptive (default), euler or rk4."),
     dt: Optional[float] = typer.Option(None, "--dt", metavar="S", help="Fixed step [s]."),
     out: Optional[Path] = typer.Option(
         None, "--out", metavar="DIR", help="Write scores.json and scores.png (reference vs model, one panel per case and channel)."

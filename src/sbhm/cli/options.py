@@ -132,7 +132,7 @@ class SimulateOptions:
     column: Optional[str] = None
     unit: Optional[str] = None
     duration: float = 0.5
-    solver: Solver = Solver.euler
+    solver: Solver = Solver.adaptive
     dt: Optional[float] = None
     settle: str = "static"
     output_dt: Optional[float] = None
@@ -282,7 +282,7 @@ class CalibrateOptions:
     starts: int = 1
     seed: int = 0
     tolerance: float = 0.10
-    solver: Solver = Solver.euler
+    solver: Solver = Solver.adaptive
     dt: Optional[float] = None
     plot: Optional[Path] = None
     as_json: bool = False
@@ -309,7 +309,7 @@ class CompareOptions:
 
     model: str
     cases: CaseOptions
-    solver: Solver = Solver.euler
+    solver: Solver = Solver.adaptive
     dt: Optional[float] = None
     out: Optional[Path] = None
     as_json: bool = False
@@ -352,7 +352,7 @@ class RideOptions:
     column: Optional[str] = None
     unit: Optional[str] = None
     seat: Optional[bool] = None
-    solver: Solver = Solver.rk4
+    solver: Solver = Solver.adaptive
     dt: Optional[float] = None
     sample_rate: float = 1000.0
     weighting: Weighting = Weighting.k

@@ -150,6 +150,13 @@ def print_notes(notes: Sequence[str], *, stderr: bool = False) -> None:
         out.print(f"note: {note}", soft_wrap=True)
 
 
+def print_warnings(warnings: Sequence[str]) -> None:
+    """One ``warning: ...`` line per warning of a run, on stderr (the JSON carries them too)."""
+    out = console(stderr=True)
+    for text in warnings:
+        out.print(f"warning: {text}", soft_wrap=True)
+
+
 def report_written(paths: Sequence[Path], *, as_json: bool) -> None:
     """The ``wrote ...`` line: on stdout after a table, on stderr when stdout holds JSON."""
     if not paths:

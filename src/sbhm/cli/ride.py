@@ -4,6 +4,7 @@ at the floor, the seat and the head and the section force statistics
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any, Optional
 
@@ -11,7 +12,7 @@ import typer
 
 from sbhm.cli.compile_notice import announce_compile
 from sbhm.cli.options import RideOptions, SignalQuantity, Solver, Weighting
-from sbhm.cli.output import console, print_json, print_notes
+from sbhm.cli.output import console, print_json, print_notes, print_warnings
 from sbhm.cli.records import assumed_units, record_spec
 
 
@@ -33,7 +34,7 @@ def ride_command(
         help="The signal's unit when its header has none, e.g. g or m/s2; a header unit that contradicts it is an error.",
     ),
     seat: Optional[bool] = typer.Option(None, "--seat/--no-seat", help="Put a literature model on the default seat DOF."),
-    solver: Solver = typer.Option(Solver.rk4, "--solver", help="euler, rk4 (default) or adaptive."),
+    solver: Solver = typer.Option(Solver.adaptive, "--solver", help="adaptive (default), euler or rk4."),
     dt: Optional[float] = typer.Option(None, "--dt", metavar="S", help="Fixed step [s] (default: the solver's)."),
     sample_rate: float = typer.Option(1000.0, "--sample-rate", metavar="HZ", help="Evaluation sampling rate [Hz], >= 250."),
     weighting: Weighting = typer.Option(Weighting.k, "--weighting", help="ISO 2631-1 weighting: k (vertical) or d (horizontal)."),
@@ -55,9 +56,13 @@ def run(o: RideOptions) -> None:
     spec = record_spec(o.input_file, o.quantity.value, o.column, o.unit, what="--input")
     model = sbhm.load_model(o.model, seat=o.seat)
     announce_compile(o.solver.value)
-    report = ride(model, spec.excitation, solver=o.solver.value, dt=o.dt,  # type: ignore[arg-type]
-                  sample_rate=o.sample_rate, weighting=o.weighting.value)  # type: ignore[arg-type]
+    with warnings.catch_warnings(record=True) as caught:  # printed once, as "warning:" lines
+        warnings.simplefilter("always")
+        report = ride(model, spec.excitation, solver=o.solver.value, dt=o.dt,  # type: ignore[arg-type]
+                      sample_rate=o.sample_rate, weighting=o.weighting.value)  # type: ignore[arg-type]
     data = report.to_dict()
+    found = list(dict.fromkeys(str(w.message) for w in caught))
+    data["warnings"] = found
     notes = assumed_units(spec)
     if o.as_json:
         print_json(data)
@@ -65,6 +70,7 @@ def run(o: RideOptions) -> None:
     else:
         print_ride(data)
         print_notes(notes)
+        print_warnings(found)  # with --json they are the payload's "warnings"
 
 
 def print_ride(data: dict[str, Any]) -> None:

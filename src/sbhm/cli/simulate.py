@@ -7,6 +7,7 @@ value is checked there (README.md, "Command line")."""
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Optional
 
@@ -24,6 +25,7 @@ from sbhm.cli.output import (
     png_writer,
     print_json,
     print_notes,
+    print_warnings,
     report_written,
     write_folder,
 )
@@ -117,8 +119,9 @@ def simulate_command(
     ),
     duration: float = typer.Option(0.5, "--duration", "-d", metavar="S", help="Length [s] of the reported window after settling."),
     solver: Solver = typer.Option(
-        Solver.euler, "--solver",
-        help="euler (the paper's explicit Euler, dt 1e-5 s), rk4 (dt 1e-4 s) or adaptive (Dormand-Prince 5(4), error controlled).",
+        Solver.adaptive, "--solver",
+        help="adaptive (default: Dormand-Prince 5(4), error controlled), euler (the paper's explicit Euler, dt 1e-5 s) "
+        "or rk4 (dt 1e-4 s).",
     ),
     dt: Optional[float] = typer.Option(
         None, "--dt", metavar="S", help="Fixed step [s] for euler / rk4 (refused above the stability bound; default: the solver's)."
@@ -179,11 +182,13 @@ def run(o: SimulateOptions) -> None:
 
     announce_compile(o.solver.value)
     t0 = time.perf_counter()
-    res = sbhm.simulate(
-        model, exc, duration=o.duration, solver=o.solver.value, dt=o.dt, settle=settle,
-        # without --out or --assess only the peaks are needed: store no series
-        output_dt=(o.output_dt if o.output_dt is not None else DEFAULT_OUTPUT_DT) if o.keeps_series else None,
-    )
+    with warnings.catch_warnings():  # the run's warnings are in res.warnings: printed once below
+        warnings.simplefilter("ignore")
+        res = sbhm.simulate(
+            model, exc, duration=o.duration, solver=o.solver.value, dt=o.dt, settle=settle,
+            # without --out or --assess only the peaks are needed: store no series
+            output_dt=(o.output_dt if o.output_dt is not None else DEFAULT_OUTPUT_DT) if o.keeps_series else None,
+        )
     wall = time.perf_counter() - t0
     assessment = sbhm.assess(res, filter=not o.no_filter) if o.assess else None
     written = write_folder("--out", o.out, writers(res, o.file_format or FileFormat.csv, assessment)) if o.out is not None else []
@@ -199,6 +204,7 @@ def run(o: SimulateOptions) -> None:
         if assessment is not None:
             print_criteria(assessment)
         print_notes(notes)
+        print_warnings(res.warnings)  # with --json they are the payload's "warnings"
     report_written(written, as_json=o.as_json)
 
 

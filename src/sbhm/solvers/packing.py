@@ -28,6 +28,16 @@ class PackedModel:
     element_names: tuple[str, ...]
     section_names: tuple[str, ...]
 
+    def where(self, index: int) -> str:
+        """Where the kernel says a run diverged (its ``fail_where``): an element ``e >= 0``,
+        a node ``-(i + 1)``, or the whole state."""
+        if index >= 0:
+            return f"element {self.element_names[index]!r}"
+        node = -index - 1
+        if node < len(self.node_names):
+            return f"node {self.node_names[node]!r}"
+        return "the model state"
+
     def kernel_args(self) -> tuple[np.ndarray, ...]:
         """``(minv, ei, ep, tx, ty, S)``: the model's part of every kernel call."""
         return (self.minv, self.ei, self.ep, self.tx, self.ty, self.S)
