@@ -76,7 +76,7 @@ def test_simulate_assess_json_and_files(tmp_path: Path) -> None:
     for entry in data["criteria"].values():
         assert set(entry) == {"value", "limit", "unit", "source", "passed", "margin"}
     assert sorted(p.name for p in out.iterdir()) == [
-        "assessment.png", "criteria.json", "forces.png", "peaks.json", "timeseries.csv"
+        "assessment.png", "criteria.json", "forces.png", "peaks.json", "run.json", "timeseries.csv"
     ]
     table = runner.invoke(app, ["simulate", "--model", "sbhm", "--duration", "0.1", "--assess"])
     assert table.exit_code == 0 and "lumbar_compression" in table.stdout and "margin" in table.stdout

@@ -235,11 +235,11 @@ def test_out_writes_three_files(runner: CliRunner, tmp_path: Path) -> None:
     out = tmp_path / "run1"
     result = run(runner, "simulate", "-m", "sbhm", *SHORT, "--out", str(out))
     ok(result)
-    assert sorted(p.name for p in out.iterdir()) == ["forces.png", "peaks.json", "timeseries.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["forces.png", "peaks.json", "run.json", "timeseries.csv"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run1"]  # no temporary folder left
     wrote = result.stdout.strip().splitlines()[-1]
     assert wrote.startswith("wrote ")
-    for name in ("timeseries.csv", "peaks.json", "forces.png"):
+    for name in ("timeseries.csv", "peaks.json", "forces.png", "run.json"):
         assert str(out / name) in wrote
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time_s"
@@ -267,7 +267,7 @@ def test_out_parquet(runner: CliRunner, tmp_path: Path) -> None:
     out = tmp_path / "pq"
     result = run(runner, "simulate", "-m", "wan-schimmels-1995", *SHORT, "--out", str(out), "--format", "parquet")
     ok(result)
-    assert sorted(p.name for p in out.iterdir()) == ["forces.png", "peaks.json", "timeseries.parquet"]
+    assert sorted(p.name for p in out.iterdir()) == ["forces.png", "peaks.json", "run.json", "timeseries.parquet"]
     frame = pd.read_parquet(out / "timeseries.parquet")
     assert frame.index.name == "time_s"
     assert {"lumbar", "cervical", "spine.force_N"} <= set(frame.columns)
@@ -278,7 +278,7 @@ def test_out_into_existing_folder(runner: CliRunner, tmp_path: Path) -> None:
     out.mkdir()
     (out / "notes.txt").write_text("keep me")
     ok(run(runner, "simulate", "-m", "boileau-rakheja-1998", *SHORT, "--out", str(out)))
-    assert sorted(p.name for p in out.iterdir()) == ["forces.png", "notes.txt", "peaks.json", "timeseries.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["forces.png", "notes.txt", "peaks.json", "run.json", "timeseries.csv"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["existing"]
 
 

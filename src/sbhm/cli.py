@@ -26,6 +26,8 @@ from typing import TYPE_CHECKING, Any, Iterator, NoReturn, Optional
 import typer
 from typer.core import TyperGroup
 
+from sbhm.report.commands import report_cli
+
 try:  # typer >= 0.2x vendors click as typer._click; older releases use click itself
     from typer._click.exceptions import ClickException
 except ImportError:  # pragma: no cover - depends on the installed typer
@@ -374,6 +376,9 @@ def simulate_command(
     no_filter: bool = typer.Option(
         False, "--no-filter", help="With --assess: do not apply the SAE J211 channel-class filters before the criteria."
     ),
+    report: bool = typer.Option(
+        False, "--report", help="With --out: also write report.html, one self-contained HTML report of the run (as `sbhm report DIR`)."
+    ),
 ) -> None:
     """Simulate one run and print the peak section forces (N, compression positive; times in ms).
 
@@ -382,11 +387,14 @@ def simulate_command(
     options = dict(locals())
 
     def run() -> tuple[Any, ...]:
+        if report and out is None:
+            _fail("--report needs --out DIR (the report is written there as report.html)")
         plan = _plan(options)
         res, wall = _run(plan)
         assessment = _assess(res, not no_filter) if assess else None
         fmt = (file_format or FileFormat.csv).value
-        written = _write_outputs(res, out, fmt, assessment) if out is not None else []
+        extra = _run_files(options, plan, res, assessment) if out is not None else {}
+        written = _write_outputs(res, out, fmt, assessment, extra) if out is not None else []
         return plan, res, wall, assessment, written
 
     plan, res, wall, assessment, written = _guarded(run)
@@ -582,8 +590,9 @@ def _run(plan: _Plan) -> tuple["Result", float]:
     return res, time.perf_counter() - t0
 
 
-def _write_outputs(res: "Result", out: Path, fmt: str, assessment: Any = None) -> list[Path]:
-    """The files of ``simulate --out``, written atomically (see :func:`_write_atomic`)."""
+def _write_outputs(res: "Result", out: Path, fmt: str, assessment: Any = None, extra: Optional[dict[str, Any]] = None) -> list[Path]:
+    """The files of ``simulate --out``, written atomically (see :func:`_write_atomic`);
+    ``extra`` writers run last, when the others are in the temporary folder."""
     writers: dict[str, Any] = {
         f"timeseries.{fmt}": res.save,
         "peaks.json": res.save_peaks,
@@ -592,7 +601,44 @@ def _write_outputs(res: "Result", out: Path, fmt: str, assessment: Any = None) -
     if assessment is not None:
         writers["criteria.json"] = lambda path: path.write_text(json.dumps(assessment.to_dict(), indent=2) + "\n")
         writers["assessment.png"] = lambda path: _save_png(assessment.plot(), path)
+    writers.update(extra or {})
     return _write_atomic(out, writers)
+
+
+#: simulate options -> the excitation constructor's parameter names (for run.json)
+_EXCITATION_PARAMETERS: dict[str, dict[str, str]] = {
+    "upthrow": {k: k for k in ("peak_velocity", "rise_time", "flight_time", "stop_time", "restitution", "start")},
+    "halfsine": {"peak_acceleration": "peak", "pulse_duration": "duration", "start": "start"},
+    "sine": {"amplitude": "amplitude", "frequency": "frequency"},
+    "table": {"input_file": "input", "column": "column"},
+    "csv": {"input_file": "input", "column": "column", "quantity": "quantity"},
+}
+
+
+def _run_files(o: dict[str, Any], plan: _Plan, res: "Result", assessment: Any) -> dict[str, Any]:
+    """``run.json`` (what was run: :func:`sbhm.report.run_record`) and, with --report,
+    ``report.html`` (rendered from the other files, in the temporary folder)."""
+    import sbhm
+    from sbhm.report import render_run, run_record
+
+    kind = o["excitation"].value
+    params = {lib: (o[opt].value if isinstance(o[opt], Enum) else o[opt]) for opt, lib in _EXCITATION_PARAMETERS.get(kind, {}).items()}
+    if kind == "csv" and params["quantity"] is None:
+        params["quantity"] = Quantity.acceleration.value
+    seat_kw = {k: o[f"seat_{k}"] for k in ("mass", "stiffness", "damping") if o[f"seat_{k}"] is not None}
+    roof_kw = {k: o[f"roof_{k}"] for k in ("stiffness", "damping") if o[f"roof_{k}"] is not None}
+    record = run_record(
+        plan.model, plan.excitation, res, model_source=o["model"], excitation_kind=kind, excitation_parameters=params,
+        excitation_label=plan.exc_label, seat=sbhm.Seat(**seat_kw) if seat_kw else o["seat"], headroom=o["headroom"],
+        roof=sbhm.Roof(o["headroom"], **roof_kw) if roof_kw else None, belt=o["belt"],
+        duration=plan.kwargs["duration"], settle=plan.kwargs["settle"], output_dt=plan.kwargs["output_dt"],
+        assessment=assessment, filtered=None if assessment is None else not o["no_filter"],
+        input_files={"excitation": o["input_file"]} if o["input_file"] is not None else None,
+    )
+    files: dict[str, Any] = {"run.json": lambda path: path.write_text(json.dumps(record, indent=2) + "\n")}
+    if o["report"]:
+        files["report.html"] = lambda path: render_run(path.parent, path)
+    return files
 
 
 def _assess(res: "Result", enabled: bool) -> Any:
@@ -1123,6 +1169,11 @@ def _response_json(r: Any) -> dict[str, Any]:
         "phase_deg": r.phase_deg.tolist(),
         "peak": {"frequency_hz": r.peak_frequency_hz, "magnitude": r.peak_magnitude},
     }
+
+
+# --------------------------------------------------------------------------- report
+
+app.command("report")(report_cli)  # sbhm report DIR: the command lives with the reports
 
 
 def main() -> None:  # pragma: no cover - thin wrapper for `python -m sbhm.cli`
