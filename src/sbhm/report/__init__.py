@@ -10,7 +10,12 @@ use (PEP 562), so that the command line starts without numpy, pandas or Jinja2.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # pragma: no cover - what the lazy names are, for type checkers
+    from sbhm.report.folder import RunFolder, load_run
+    from sbhm.report.record import file_sha256, run_record, run_title
+    from sbhm.report.render import render_report, render_run
 
 _LAZY = {
     "RunFolder": "sbhm.report.folder",

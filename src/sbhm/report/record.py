@@ -274,7 +274,7 @@ def run_record(
 
 
 def _g(x: Any, unit: str) -> str:
-    return "?" if x is None else f"{x:g} {unit}".rstrip()
+    return "?" if x is None else f"{x:.4g} {unit}".rstrip()
 
 
 def describe_seat(rec: Mapping[str, Any] | None) -> str:
