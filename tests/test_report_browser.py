@@ -41,6 +41,8 @@ from typing import Any, Iterator
 import numpy as np
 import pytest
 
+from test_report_study import grid_results
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install -y chromium)")
 
@@ -344,3 +346,35 @@ def test_prints_on_a4(desktop: Page) -> None:
         desktop.send("Emulation.setEmulatedMedia", {"media": ""})
     assert visible is True
     assert banner == "exact"
+
+
+# --------------------------------------------------------------------------- study report
+
+
+@pytest.fixture(scope="module")
+def study_page(browser: Browser, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Page]:
+    """The report of the synthetic 27-run grid of test_report_study.py (one run diverged)."""
+    folder = tmp_path_factory.mktemp("study")
+    grid_results().to_parquet(folder / "results.parquet")
+    (folder / "study.toml").write_text('[study]\nname = "grid"\n')
+    done = subprocess.run([sys.executable, "-m", "sbhm", "report", str(folder)], env=dict(os.environ),
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    page = Page(browser, (folder / "report.html").as_uri())
+    yield page
+    page.close()
+
+
+def test_study_report_in_the_browser(study_page: Page) -> None:
+    assert study_page.problems() == []
+    assert [u for u in study_page.requests()[1:] if not u.startswith("data:")] == []
+    text, top, bottom, height = _first_screen_verdict(study_page)
+    assert text.startswith("FAIL") and bottom <= height
+    rows = study_page.evaluate("[...document.querySelectorAll('#pass-rates tbody tr')].map(r => r.dataset.criterion)")
+    assert rows == ["lumbar_compression", "dri", "all"]
+    sizes = study_page.evaluate("[...document.querySelectorAll('figure img')].map(i => "
+                                "[i.closest('figure').id, i.naturalWidth, i.getBoundingClientRect().height, i.checkVisibility()])")
+    assert {s[0] for s in sizes} == {"fig-tornado", "fig-heatmap"}
+    assert all(nw > 0 and h > 0 and visible for _, nw, h, visible in sizes)
+    img = _image(study_page.screenshot())
+    assert img.mean(axis=2).std() > 0.05

@@ -4,7 +4,7 @@ The structure and wording of a report live in the templates (``sbhm/report/templ
 editable; a folder given as ``templates`` overrides any of them by name); this module
 only gathers the numbers (:func:`run_context`), formats them (:data:`FILTERS`) and
 writes the page atomically. A report kind is a template plus a context function:
-``run.html.j2`` with :func:`run_context` today, a study report the same way
+``run.html.j2`` with :func:`run_context`, ``study.html.j2`` with :func:`study_context`
 (docs/report.md says what a study folder provides).
 """
 
@@ -24,6 +24,8 @@ from sbhm.report.folder import REPORT_NAME, RunFolder, is_run_folder, load_run
 
 if TYPE_CHECKING:  # pragma: no cover
     import jinja2
+
+    from sbhm.report.study import StudyFolder
 
 #: relative tolerance of the check that criteria.json matches the criteria recomputed from
 #: the time series (CSV keeps 9 significant digits; the criteria move by ~1e-8 then)
@@ -79,7 +81,15 @@ def fmt_unit(u: Any) -> str:
     return str(u) if u else "–"
 
 
+def breakable(name: Any) -> str:
+    """A column name that may wrap after its dots and underscores (``<wbr>``), escaped."""
+    from markupsafe import Markup, escape
+
+    return Markup(str(escape(str(name))).replace(".", ".<wbr>").replace("_", "_<wbr>"))
+
+
 FILTERS: dict[str, Callable[..., str]] = {
+    "wbr": breakable,
     "num": fmt_number,
     "kN": fmt_kN,
     "ms": fmt_ms,
@@ -214,12 +224,116 @@ def render_run(folder: str | Path, out: str | Path | None = None, *, dpi: float 
     return write_atomic(target, html)
 
 
+# --------------------------------------------------------------------------- study report
+
+
+def _axis_values(values: Any) -> str:
+    import pandas as pd
+
+    distinct = values.dropna().unique()
+    if pd.api.types.is_numeric_dtype(values) and len(distinct) > 6:
+        return f"{fmt_number(float(values.min()))} to {fmt_number(float(values.max()))} ({len(distinct)} values)"
+    ordered = sorted(distinct) if pd.api.types.is_numeric_dtype(values) else list(distinct)  # as the study lists them
+    return ", ".join(fmt_number(_plain_value(v)) for v in ordered) if len(distinct) else "–"
+
+
+def _plain_value(v: Any) -> Any:
+    return v.item() if hasattr(v, "item") else v
+
+
+def study_context(study: "StudyFolder", *, key: str | None = None, heatmap: tuple[str, str] | None = None, worst: int = 10,
+                  dpi: float = 150.0, fmt: Format = "png", generated: str | None = None) -> dict[str, Any]:
+    """Everything ``study.html.j2`` shows, from a loaded study folder: pass rates, worst runs,
+    main effects on the key peak (default :func:`~sbhm.report.study.default_key`) and its heat
+    map over ``heatmap`` (default: the two axes of largest effect)."""
+    import sbhm
+    from sbhm.report.figures import ReportFigure, figure_uri
+    from sbhm.report.study import check_key, default_key, heat_map, key_limit, main_effects, pass_rates, worst_runs
+    from sbhm.report.study_figures import key_scale, plot_heat_map, plot_tornado
+
+    key = check_key(study, key or default_key(study))
+    ok = study.ok
+    results = study.results
+    effects = main_effects(study, key) if len(ok) else []
+    pair = heatmap or ((effects[1]["axis"], effects[0]["axis"]) if len(effects) >= 2 else None)
+    limit = key_limit(study, key)
+    figures: list[ReportFigure] = []
+    if effects:
+        uri, w, h = figure_uri(plot_tornado(effects, key, float(ok[key].mean()), title=f"{study.name}: main effects on {key}", dpi=dpi), fmt)
+        figures.append(ReportFigure("fig-tornado", f"Main effects on {key}: the mean at each axis' lowest and highest level "
+                                    "(over all other axes); largest effect on top.", f"Tornado chart of the main effects on {key}",
+                                    uri, w, h))
+    if pair is not None:
+        table = heat_map(study, key, pair[0], pair[1])
+        uri, w, h = figure_uri(plot_heat_map(table, key, limit=limit, title=f"{study.name}: mean {key}", dpi=dpi), fmt)
+        figures.append(ReportFigure("fig-heatmap", f"Mean {key} over {pair[1]} (rows) and {pair[0]} (columns), averaged over the "
+                                    "other axes" + ("; outlined cells exceed the limit." if limit is not None else "."),
+                                    f"Heat map of {key}", uri, w, h))
+    failing = 0
+    if study.criteria and len(ok):
+        import numpy as np
+
+        every = np.logical_and.reduce([ok[f"criteria.{c}.passed"].astype(bool).to_numpy() for c in study.criteria])
+        failing = int((~every).sum())
+    warnings = []
+    unfinished = results[results["status"] != "ok"]
+    if len(unfinished):
+        counts = unfinished["status"].value_counts()
+        warnings.append(f"{len(unfinished)} of {len(results)} runs gave no numbers ("
+                        + ", ".join(f"{int(n)} {s}" for s, n in counts.items()) + "); they are left out of every statistic.")
+    if study.study_toml is None:
+        warnings.append("The folder has no study.toml: the axes are read from the columns of results.parquet.")
+    scale, unit = key_scale(key)
+    return {
+        "kind": "study",
+        "name": study.name,
+        "record": study.record,
+        "study_toml": study.study_toml,
+        "runs": len(results),
+        "finished": len(ok),
+        "failing": failing,
+        "assessed": bool(study.criteria),
+        "criteria": list(study.criteria),
+        "axes": [{"name": a, "levels": int(results[a].nunique()), "summary": _axis_values(results[a])} for a in study.axes],
+        "key": key,
+        "key_scale": scale,
+        "key_unit": unit,
+        "key_limit": limit,
+        "pass_rates": pass_rates(study),
+        "by": "occupant" if "occupant" in study.axes else None,
+        "worst": worst_runs(study, key, worst),
+        "effects": effects,
+        "figures": figures,
+        "warnings": warnings,
+        "files": study.files,
+        "sbhm_version": sbhm.__version__,
+        "generated": generated or datetime.now(timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+def render_study(folder: str | Path, out: str | Path | None = None, *, key: str | None = None, heatmap: tuple[str, str] | None = None,
+                 dpi: float = 150.0, fmt: Format = "png", templates: str | Path | None = None, generated: str | None = None) -> Path:
+    """Write the HTML report of a study folder (default ``FOLDER/report.html``); returns its path."""
+    from sbhm.report.study import load_study
+
+    study = load_study(folder)
+    target = Path(out) if out is not None else study.path / REPORT_NAME
+    context = study_context(study, key=key, heatmap=heatmap, dpi=dpi, fmt=fmt, generated=generated)
+    return write_atomic(target, render_template("study.html.j2", context, templates))
+
+
 def render_report(folder: str | Path, out: str | Path | None = None, *, dpi: float = 150.0, fmt: Format = "png",
                   templates: str | Path | None = None) -> Path:
-    """The report of any folder sbhm writes: a run folder (``simulate --out``) today."""
+    """The report of any folder sbhm writes: a run folder (``simulate --out``) or a study
+    folder (``results.parquet``)."""
+    from sbhm.report.study import is_study_folder
+
     path = Path(folder)
     if not path.is_dir():
-        raise InputError(f"DIR must be a folder written by sbhm simulate --out, got {path}")
+        raise InputError(f"DIR must be a folder written by sbhm simulate --out or sbhm study run, got {path}")
+    if is_study_folder(path):
+        return render_study(path, out, dpi=dpi, fmt=fmt, templates=templates)
     if is_run_folder(path):
         return render_run(path, out, dpi=dpi, fmt=fmt, templates=templates)
-    raise InputError(f"DIR {path} is not a run folder (peaks.json and timeseries.csv or .parquet, as simulate --out writes)")
+    raise InputError(f"DIR {path} is neither a run folder (peaks.json and timeseries.csv or .parquet, as simulate --out writes) "
+                     "nor a study folder (results.parquet)")
