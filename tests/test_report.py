@@ -315,7 +315,7 @@ def test_report_command(failing: Path, tmp_path: Path) -> None:
     "args, message",
     [
         (["report", "{tmp}/nothing"], "DIR must be a folder written by sbhm simulate --out"),
-        (["report", "{tmp}"], "is not a run folder"),
+        (["report", "{tmp}"], "is neither a run folder"),
         (["report", "{run}", "--dpi", "5"], "--dpi must be a whole number from 30 to 1200"),
         (["report", "{run}", "--out", "{tmp}"], "is a folder; give the report's file name"),
         (["report", "{run}", "--out", "{tmp}/no/such/r.html"], "does not exist"),
