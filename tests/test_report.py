@@ -113,7 +113,7 @@ def test_run_record_hashes_input_files(tmp_path: Path) -> None:
          "sha256": hashlib.sha256(model_file.read_bytes()).hexdigest()},
         {"role": "excitation", "path": str(floor), "bytes": floor.stat().st_size, "sha256": hashlib.sha256(floor.read_bytes()).hexdigest()},
     ]
-    assert rec["seat"]["mass_kg"] == 20.0 and rec["seat"]["source"] == "given"
+    assert rec["seat"]["mass_kg"] == 20.0 and rec["seat"]["source"].startswith("given")
     assert rec["excitation"]["parameters"]["input"] == {"value": str(floor), "unit": "file"}
     assert rec["created"] == "2026-01-01T00:00:00+00:00"
     json.dumps(rec, allow_nan=False)  # plain JSON
@@ -225,6 +225,8 @@ def test_what_was_run_peaks_warnings_and_figures(failing: Path) -> None:
     assert _text(lumbar[3]) == f"{peaks['lumbar']['t_max_compression_s'] * 1e3:.2f}"
     warnings = [_text(li) for li in tree.findall(".//ul[@id='warnings']/li")]
     assert any("seat's parameters" in w for w in warnings) and any("iso2631_vdv" in w for w in warnings)
+    # the criteria recomputed from the folder (for the assessment figure) agree with criteria.json
+    assert not [w for w in warnings if "criteria.json" in w]
     figures = {f.get("id"): f for f in tree.findall(".//figure")}
     assert set(figures) == {"fig-event", "fig-full", "fig-assessment"}
     assert tree.find(".//details[@class='more']/figure").get("id") == "fig-full"  # one click away

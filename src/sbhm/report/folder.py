@@ -183,7 +183,7 @@ def _result(run: RunFolder) -> "Result":
     s = peaks["solver"]
     solver = SolverInfo(str(s.get("method", "?")), s.get("dt"), int(s.get("steps", 0)), int(s.get("rhs_evaluations", 0)))
     label = str(run.record["excitation"]["label"]) if run.record else "excitation not recorded"
-    return Result(
+    return Result(**_optional_fields(run, elements),
         model_name=str(peaks["model"]),
         excitation=label,
         solver=solver,
@@ -199,3 +199,24 @@ def _result(run: RunFolder) -> "Result":
         section_force=frame[list(sections)].to_numpy(dtype=float),
         peak_array=peak_array,
     )
+
+
+def _optional_fields(run: RunFolder, elements: tuple[str, ...]) -> dict[str, Any]:
+    """The Result fields that newer sbhm versions add, when this version's Result has them:
+    the model's roles (recorded in run.json; the criteria read their channels by role) and
+    the elements' deflection ranges (peaks.json, ``max_compression_m`` / ``max_extension_m``)."""
+    import dataclasses
+
+    import sbhm.model
+    from sbhm.result import Result
+
+    fields = {f.name for f in dataclasses.fields(Result)}
+    out: dict[str, Any] = {}
+    ranges = ("max_compression_m", "max_extension_m")
+    element_peaks = run.peaks["elements"]
+    if "deflection_array" in fields and elements and all(k in element_peaks[n] for n in elements for k in ranges):
+        out["deflection_array"] = np.array([[float(element_peaks[n][k]) for n in elements] for k in ranges])
+    roles = (run.record or {}).get("roles")
+    if "roles" in fields and isinstance(roles, dict):
+        out["roles"] = sbhm.model.Roles.from_dict(roles)  # type: ignore[attr-defined]
+    return out

@@ -5,7 +5,7 @@ loaded with (the same as :func:`sbhm.load_model`) and returns a JSON-ready dict:
 
     {"kind": "run", "schema": 1, "sbhm_version", "created", "command",
      "model": {"name", "description", "citation", "dof", "total_mass_kg", "source"},
-     "occupant": {"preset", "body_mass_kg"},
+     "roles": {ROLE: name} or null, "occupant": {"preset", "body_mass_kg"},
      "seat" | "roof" | "belt": {... parameters with units in their keys ..., "source"} or null,
      "excitation": {"kind", "label", "parameters": {NAME: {"value", "unit"}}},
      "solver": {"method", "dt_s", "steps", "rhs_evaluations"},
@@ -54,6 +54,7 @@ PARAMETER_UNITS: dict[str, str] = {
     "quantity": "",
 }
 _PROJECT_DEFAULT = "project default (an assumption: the source gives none; docs/models.md)"
+_GIVEN = "given (a sbhm.{}; a field not given takes the project default)"
 
 
 def file_sha256(path: str | Path) -> str:
@@ -110,7 +111,7 @@ def _seat(model: Model, seat: bool | Seat | None, builtin: bool) -> dict[str, An
     if "seat" not in model.node_names:
         return None
     if isinstance(seat, Seat):
-        s, source = seat, "given"
+        s, source = seat, _GIVEN.format("Seat")
     elif builtin or seat is True:
         s, source = Seat(), _PROJECT_DEFAULT
     else:
@@ -126,7 +127,7 @@ def _roof(model: Model, headroom: float | None, roof: Roof | None) -> dict[str, 
     r = roof or Roof(headroom if headroom is not None else 0.0)
     if headroom is not None:
         r = Roof(headroom, r.stiffness, r.damping)
-    source = "given" if roof is not None else f"headroom given; stiffness and damping {_PROJECT_DEFAULT}"
+    source = _GIVEN.format("Roof") if roof is not None else f"headroom given; stiffness and damping {_PROJECT_DEFAULT}"
     return {"headroom_m": r.headroom, "stiffness_N_m": r.stiffness, "damping_Ns_m": r.damping, "source": source}
 
 
@@ -135,8 +136,15 @@ def _belt(model: Model, belt: bool | Belt) -> dict[str, Any] | None:
         return None
     if not belt:
         return {"stiffness_N_m": None, "damping_Ns_m": None, "slack_m": None, "source": "the model file"}
-    b, source = (belt, "given") if isinstance(belt, Belt) else (Belt(), _PROJECT_DEFAULT)
+    b, source = (belt, _GIVEN.format("Belt")) if isinstance(belt, Belt) else (Belt(), _PROJECT_DEFAULT)
     return {"stiffness_N_m": b.stiffness, "damping_Ns_m": b.damping, "slack_m": b.slack, "source": source}
+
+
+def _roles(model: Model) -> dict[str, str] | None:
+    """The model's roles (which node is the head, which section the lumbar spine) where this
+    sbhm's models carry them; ``None`` where the criteria go by the conventional names."""
+    roles = getattr(model, "roles", None)
+    return None if roles is None else dict(roles.to_dict())
 
 
 def _occupant(model: Model, occupant: str | Mapping[str, Any] | None) -> dict[str, Any]:
@@ -251,6 +259,7 @@ def run_record(
             "total_mass_kg": model.total_mass,
             "source": source,
         },
+        "roles": _roles(model),
         "occupant": _occupant(model, occupant),
         "seat": seat_rec,
         "roof": roof_rec,
