@@ -59,7 +59,7 @@ def rendered(name: str) -> str:
 
 
 def test_the_tree_has_every_command() -> None:
-    assert COMMANDS == sorted(["models", "simulate", "assess", "calibrate", "compare", "modes", "response", "ride"])
+    assert COMMANDS == sorted(["models", "simulate", "assess", "calibrate", "compare", "modes", "response", "ride", "report"])
 
 
 @pytest.mark.parametrize("name", COMMANDS)

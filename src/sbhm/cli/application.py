@@ -22,7 +22,7 @@ from typing import Any, Callable, Optional
 
 import typer
 from rich.markup import escape
-from typer.core import TyperCommand, TyperGroup
+from typer.core import TyperArgument, TyperCommand, TyperGroup
 
 from sbhm.cli.assess import assess_command
 from sbhm.cli.calibrate import calibrate_command, compare_command
@@ -30,6 +30,7 @@ from sbhm.cli.models import models_command
 from sbhm.cli.ride import ride_command
 from sbhm.cli.simulate import simulate_command
 from sbhm.cli.vibration import modes_command, response_command
+from sbhm.report.commands import report_cli
 
 try:  # typer >= 0.2x vendors click as typer._click; older releases use click itself
     from typer._click.exceptions import ClickException
@@ -116,6 +117,8 @@ class _Command(TyperCommand):
         for param in self.params:
             if getattr(param, "help", None):
                 param.help = _escaped(param.help)  # type: ignore[attr-defined]
+            if isinstance(param, TyperArgument):  # its metavar (DIR) says what it is: no "<path>" beside it
+                param.display_type_rich = lambda ctx: None  # type: ignore[method-assign]
 
 
 class _Group(TyperGroup):
@@ -174,6 +177,7 @@ COMMANDS: dict[str, Callable[..., None]] = {
     "modes": modes_command,
     "response": response_command,
     "ride": ride_command,
+    "report": report_cli,
 }
 for _name, _function in COMMANDS.items():
     app.command(_name, cls=_Command)(guarded(_function))

@@ -141,6 +141,7 @@ class SimulateOptions:
     as_json: bool = False
     assess: bool = False
     no_filter: bool = False
+    report: bool = False
 
     def check(self) -> None:
         """Refuse flags that do not go together (the values, and what each excitation
@@ -169,6 +170,8 @@ class SimulateOptions:
                 raise InputError("--output-dt applies only with --out DIR (the time series is written only there) or --assess")
         if self.no_filter and not self.assess:
             raise InputError("--no-filter applies only with --assess")
+        if self.report and self.out is None:
+            raise InputError("--report needs --out DIR (the report is written there as report.html)")
 
     @property
     def excitation_kind(self) -> Optional[str]:

@@ -152,6 +152,9 @@ def simulate_command(
     no_filter: bool = typer.Option(
         False, "--no-filter", help="With --assess: do not apply the SAE J211 channel-class filters before the criteria."
     ),
+    report: bool = typer.Option(
+        False, "--report", help="With --out: also write report.html, one self-contained HTML report of the run (as `sbhm report DIR`)."
+    ),
 ) -> None:
     """Simulate one run and print the peak section forces [N] (compression positive; times [ms]).
 
@@ -165,7 +168,7 @@ def simulate_command(
         stop_time=stop_time, restitution=restitution, start=start, peak_acceleration=peak_acceleration,
         pulse_duration=pulse_duration, amplitude=amplitude, frequency=frequency, input_file=input_file,
         quantity=quantity, column=column, unit=unit, duration=duration, solver=solver, dt=dt, settle=settle,
-        output_dt=output_dt, out=out, file_format=file_format, as_json=as_json, assess=assess, no_filter=no_filter,
+        output_dt=output_dt, out=out, file_format=file_format, as_json=as_json, assess=assess, no_filter=no_filter, report=report,
     ))
 
 
@@ -191,7 +194,11 @@ def run(o: SimulateOptions) -> None:
         )
     wall = time.perf_counter() - t0
     assessment = sbhm.assess(res, filter=not o.no_filter) if o.assess else None
-    written = write_folder("--out", o.out, writers(res, o.file_format or FileFormat.csv, assessment)) if o.out is not None else []
+    written = []
+    if o.out is not None:
+        files = writers(res, o.file_format or FileFormat.csv, assessment)
+        files.update(run_files(o, model, spec, res, assessment, settle))
+        written = write_folder("--out", o.out, files)
 
     if o.as_json:
         payload = res.peaks_dict()
@@ -233,15 +240,42 @@ def excitation_label(spec: "ExcitationSpec") -> str:
 
 
 def writers(res: "Result", fmt: FileFormat, assessment: "Assessment | None") -> dict[str, Writer]:
-    """The files of ``simulate --out`` by name."""
+    """The files of ``simulate --out`` by name (the run figure: the event cropped, base
+    motion above, limit lines and peak marks, :func:`sbhm.plotting.plot_run`)."""
+    from sbhm.plotting import plot_run
+
     files: dict[str, Writer] = {
         f"timeseries.{fmt.value}": res.save,
         "peaks.json": res.save_peaks,
-        "forces.png": png_writer(res.plot),
+        "forces.png": png_writer(lambda: plot_run(res, criteria=None if assessment is None else assessment.criteria)),
     }
     if assessment is not None:
         files["criteria.json"] = json_writer(assessment.to_dict())
         files["assessment.png"] = png_writer(assessment.plot)
+    return files
+
+
+def run_files(
+    o: SimulateOptions, model: "Model", spec: Any, res: "Result", assessment: "Assessment | None", settle: Any
+) -> dict[str, Writer]:
+    """``run.json`` (what was run: :func:`sbhm.report.run_record`) and, with ``--report``,
+    ``report.html``; written after the other files, into the same temporary folder (the
+    report is rendered from them)."""
+    import sbhm
+    from sbhm.report import render_run, run_record
+
+    seat = sbhm.Seat(**o.seat_fields()) if o.seat_fields() else o.seat
+    roof = sbhm.Roof(o.headroom, **o.roof_fields()) if o.headroom is not None and o.roof_fields() else None
+    record = run_record(
+        model, spec.excitation, res, model_source=o.model, excitation_kind=spec.kind, excitation_parameters=dict(spec.params),
+        excitation_label=excitation_label(spec), seat=seat, headroom=o.headroom, roof=roof, belt=o.belt,
+        duration=o.duration, settle=settle, output_dt=o.output_dt if o.output_dt is not None else DEFAULT_OUTPUT_DT,
+        assessment=assessment, filtered=None if assessment is None else not o.no_filter,
+        input_files={"excitation": str(o.input_file)} if o.input_file is not None else None,
+    )
+    files: dict[str, Writer] = {"run.json": json_writer(record)}
+    if o.report:
+        files["report.html"] = lambda path: render_run(path.parent, path)
     return files
 
 
