@@ -14,7 +14,7 @@ from sbhm.model import GRAVITY, Model
 from sbhm.simulate import ADAPTIVE_DT, DEFAULT_DT, DEFAULT_SOLVER, METHODS, settle_seconds
 from sbhm.solvers import kernel as K
 from sbhm.solvers import layout as L
-from sbhm.solvers.packing import PackedExcitation, pack_excitation, pack_model
+from sbhm.solvers.packing import PackedExcitation, PackedModel, pack_excitation, pack_model
 from sbhm.solvers.stability import check_step, run_bound, run_bounds
 from sbhm.solvers.static import initial_sets, static_equilibrium
 from sbhm.variants import ModelVariants
@@ -104,8 +104,9 @@ def simulate_batch(
         if n_window < 1:
             raise InputError(f"duration [s] must be at least one step dt = {step:g} s, got {duration:g}")
     threads = numba.get_num_threads()
-    if workers is not None and not (isinstance(workers, int) and 1 <= workers <= numba.config.NUMBA_NUM_THREADS):
-        raise InputError(f"workers must be an integer from 1 to {numba.config.NUMBA_NUM_THREADS}, got {workers!r}")
+    max_threads = int(getattr(numba.config, "NUMBA_NUM_THREADS"))
+    if workers is not None and not (isinstance(workers, int) and 1 <= workers <= max_threads):
+        raise InputError(f"workers must be an integer from 1 to {max_threads}, got {workers!r}")
 
     if workers is not None:
         numba.set_num_threads(workers)
@@ -115,7 +116,8 @@ def simulate_batch(
             arrays = _variant_arrays(models, solver, step, run_time)
         else:
             arrays = _model_arrays([models] if isinstance(models, Model) else list(models), solver, step, run_time)
-        structure, minv, ep, tx, ty, u_eq, p_eq = (_broadcast(a, runs) if isinstance(a, np.ndarray) else a for a in arrays)
+        structure = arrays[0]
+        minv, ep, tx, ty, u_eq, p_eq = (_broadcast(a, runs) for a in arrays[1:])
         if t_settle is not None:  # start unstressed at rest
             u_eq, p_eq = np.zeros_like(u_eq), np.zeros_like(p_eq)
         packed_exc = [pack_excitation(e) for e in exc_list]
@@ -177,7 +179,11 @@ def _broadcast(arr: np.ndarray, runs: int) -> np.ndarray:
     return np.ascontiguousarray(np.broadcast_to(arr, (runs,) + arr.shape[1:]) if arr.shape[0] == 1 else arr)
 
 
-def _model_arrays(model_list: list[Model], solver: str, step: float, run_time: float) -> tuple:  # type: ignore[type-arg]
+#: a batch's structure and its stacked per-run arrays: minv, ep, tx, ty, u_eq, p_eq
+Stacked = tuple[PackedModel, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _model_arrays(model_list: list[Model], solver: str, step: float, run_time: float) -> Stacked:
     """Stacked arrays of ``Model`` objects, each with its own (scipy) static equilibrium."""
     packed = [pack_model(m) for m in model_list]
     first = packed[0]
@@ -209,7 +215,7 @@ def _model_arrays(model_list: list[Model], solver: str, step: float, run_time: f
     )
 
 
-def _variant_arrays(variants: ModelVariants, solver: str, step: float, run_time: float) -> tuple:  # type: ignore[type-arg]
+def _variant_arrays(variants: ModelVariants, solver: str, step: float, run_time: float) -> Stacked:
     """Arrays of :class:`ModelVariants`: compiled static equilibrium of every run from the
     base model's, vectorised stability check."""
     base = variants.packed

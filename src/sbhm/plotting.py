@@ -29,12 +29,12 @@ if TYPE_CHECKING:  # pragma: no cover
     from sbhm.model import Model
     from sbhm.result import Result
 
-#: criteria drawn as limit lines on a section-force panel: criterion -> (section, sign of
-#: the limit: +1 compression, -1 tension), as :func:`sbhm.assess` names them
+#: criteria drawn as limit lines on a section-force panel: criterion -> (the section's
+#: role in :class:`sbhm.Roles`, sign of the limit: +1 compression, -1 tension)
 SECTION_LIMITS: dict[str, tuple[str, int]] = {
     "lumbar_compression": ("lumbar", +1),
-    "neck_compression": ("cervical", +1),
-    "neck_tension": ("cervical", -1),
+    "neck_compression": ("neck", +1),
+    "neck_tension": ("neck", -1),
 }
 #: the same for the assessed channels of :class:`sbhm.assessment.Assessment`
 CHANNEL_LIMITS: dict[str, tuple[str, int]] = {
@@ -42,8 +42,17 @@ CHANNEL_LIMITS: dict[str, tuple[str, int]] = {
     "neck_compression": ("neck_force", +1),
     "neck_tension": ("neck_force", -1),
 }
-#: sections :func:`plot_run` shows by default, in this order, when the model has them
-DEFAULT_SECTIONS: tuple[str, ...] = ("lumbar", "cervical", "head_roof")
+#: sections :func:`plot_run` shows by default, in this order, when the model has them:
+#: the lumbar and neck sections by their roles, then the head-to-roof contact
+DEFAULT_ROLES: tuple[str, ...] = ("lumbar", "neck")
+
+
+def default_sections(result: "Result") -> tuple[str, ...]:
+    """The lumbar and neck sections (by the model's roles) and ``head_roof`` where the
+    model has them, else every section."""
+    named = [getattr(result.roles, role) for role in DEFAULT_ROLES]
+    preferred = tuple(s for s in [*named, "head_roof"] if s is not None and s in result.section_names)
+    return preferred or result.section_names
 
 _G = 9.80665  # standard gravity [m/s^2], as sbhm.model.GRAVITY (not imported: keeps this module light)
 #: line styles of the assessment figure: the raw trace as a wide grey band under the filtered line
@@ -196,7 +205,7 @@ def plot_run(
     result : Result
         A run with its stored time series (``output_dt`` not ``None``).
     sections : names, optional
-        Section panels; default those of :data:`DEFAULT_SECTIONS` the model has (else all).
+        Section panels; default :func:`default_sections`.
     criteria : {name: Criterion}, optional
         Assessed criteria (``Assessment.criteria``): those of :data:`SECTION_LIMITS` whose
         section is shown are drawn as dashed limit lines, labelled with pass/FAIL.
@@ -218,8 +227,7 @@ def plot_run(
     if result.time.size < 2:
         raise InputError("plot_run needs the stored time series: simulate with output_dt (e.g. 1e-4 s), not None")
     if sections is None:
-        preferred = tuple(s for s in DEFAULT_SECTIONS if s in result.section_names)
-        sections = preferred or result.section_names
+        sections = default_sections(result)
     sections = tuple(sections)
     for s in sections:
         result.section(s)  # unknown names raise InputError naming the choices
@@ -246,9 +254,9 @@ def plot_run(
     for ax, name in zip(axes[1:] if base else axes, sections):
         ax.plot(t_ms, result.section(name) / 1e3, lw=1.2, color="C0", label=f"{name} force")
         ax.axhline(0.0, color="0.6", lw=0.6)
-        for cname, (section, sign) in SECTION_LIMITS.items():
+        for cname, (role, sign) in SECTION_LIMITS.items():
             c = crit.get(cname)
-            if c is not None and section == name:
+            if c is not None and getattr(result.roles, role) == name:
                 ax.axhline(sign * c.limit / 1e3, color="C3" if not c.passed else "C2", lw=1.0, ls="--",
                            label=_limit_label(c, sign))
         pk = peaks[name]
@@ -287,8 +295,7 @@ def _base_panel(ax: "Axes", result: "Result") -> None:
 def plot_sections(result: "Result", sections: tuple[str, ...] | None = None, *, dpi: float = 100.0) -> "Figure":
     """Section forces [kN] (compression positive) against time [ms], the whole window."""
     if sections is None:
-        preferred = tuple(s for s in ("lumbar", "cervical") if s in result.section_names)
-        sections = preferred or result.section_names
+        sections = tuple(s for s in default_sections(result) if s != "head_roof") or result.section_names
     fig, axes = _figure(len(sections), 2.4, dpi)
     t_ms = result.time * 1e3
     for ax, name in zip(axes, sections):

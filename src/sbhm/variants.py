@@ -92,17 +92,17 @@ class ModelVariants:
 
 
 def _changed_law(law: ElementLaw, param: str, value: float) -> ElementLaw:
+    spring = getattr(law, "spring", None)
     if param == "table_scale":
-        spring = law.spring  # type: ignore[union-attr]
         if isinstance(spring, TabulatedForce):
             spring = TabulatedForce(spring.deflection, tuple(value * y for y in spring.force_values))
-        else:
+        elif isinstance(spring, TabulatedStiffness):
             spring = TabulatedStiffness(spring.deflection, tuple(value * y for y in spring.stiffness))
-        return dataclasses.replace(law, spring=spring)  # type: ignore[type-var]
+        return dataclasses.replace(law, spring=spring)  # type: ignore[arg-type, type-var]
     declared, owner = variable_parameters(law)[param]
     if owner is law:
         return dataclasses.replace(law, **{declared.name: value})  # type: ignore[type-var]
-    return dataclasses.replace(law, spring=LinearSpring(value))  # type: ignore[type-var]
+    return dataclasses.replace(law, spring=LinearSpring(value))  # type: ignore[arg-type, type-var]
 
 
 def model_variants(model: Model, parameters: Mapping[str, Sequence[float] | np.ndarray]) -> ModelVariants:
