@@ -101,12 +101,10 @@ def track_deflection(delta, drange):
     """Deflection range of every element: ``drange[0]`` the largest compression
     ``max(0, delta)`` [m], ``drange[1]`` the largest extension ``max(0, -delta)`` [m]
     (an absorber's used stroke is its largest compression)."""
-    for e in range(delta.shape[0]):
+    for e in range(delta.shape[0]):  # branch-free: max() compiles to one instruction each
         d = delta[e]
-        if d > drange[0, e]:
-            drange[0, e] = d
-        if -d > drange[1, e]:
-            drange[1, e] = -d
+        drange[0, e] = max(drange[0, e], d)
+        drange[1, e] = max(drange[1, e], -d)
 
 
 @njit(cache=True, error_model="numpy")
