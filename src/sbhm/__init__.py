@@ -53,6 +53,9 @@ _LAZY = {
     "linearise": "sbhm.frequency",
     "modes": "sbhm.frequency",
     "transmissibility": "sbhm.frequency",
+    "OCCUPANT_PRESETS": "sbhm.studies.population",
+    "scale_occupant": "sbhm.studies.population",
+    "load_study": "sbhm.studies.store",
 }
 
 
@@ -68,6 +71,7 @@ def __getattr__(name: str):  # type: ignore[no-untyped-def]
 
 __all__ = [
     "Assessment",
+    "OCCUPANT_PRESETS",
     "BASE",
     "Belt",
     "Contact",
@@ -107,10 +111,12 @@ __all__ = [
     "impedance",
     "linearise",
     "load_model",
+    "load_study",
     "model_variants",
     "modes",
     "no_motion",
     "ride",
+    "scale_occupant",
     "simulate",
     "simulate_batch",
     "sine",
