@@ -104,11 +104,11 @@ def check(
         typer.echo(json.dumps(info, indent=2))
         return
     out = _console()
-    out.print(f"study {info['study']} ({info['file']}, sha256 {info['sha256'][:12]}...)")
+    out.print(f"study {info['study']} ({info['file']}, sha256 {info['sha256'][:12]}...)", soft_wrap=True)
     dt = f" dt={info['dt_s']:g} s" if info["dt_s"] else ""
-    out.print(f"model {info['model']} · solver {info['solver']}{dt} · duration {info['duration_s']:g} s · settle {info['settle']}")
+    out.print(f"model {info['model']} · solver {info['solver']}{dt} · duration {info['duration_s']:g} s · settle {info['settle']}", soft_wrap=True)
     extra = f" ({info['scenarios']} scenarios x {info['per_scenario']} samples)" if info["sampling"] != "grid" else ""
-    out.print(f"sampling {info['sampling']} · {info['runs']} runs{extra}")
+    out.print(f"sampling {info['sampling']} · {info['runs']} runs{extra}", soft_wrap=True)
     from rich.table import Table
 
     table = Table(box=None, pad_edge=False)
@@ -122,10 +122,10 @@ def check(
             table.add_row(a["name"], a["kind"], f"{_fmt(a['low'])} .. {_fmt(a['high'])} (sampled)")
     out.print(table)
     out.print(f"outputs: {len(info['sections'])} sections, {len(info['elements'])} elements with deflection ranges, "
-              f"criteria {', '.join(info['criteria']) or 'none'} (dri and hic need time histories: not in studies)")
+              f"criteria {', '.join(info['criteria']) or 'none'} (dri and hic need time histories: not in studies)", soft_wrap=True)
     if info["seconds_per_run"] is not None:
         out.print(f"estimated time: {info['runs']} runs x {info['seconds_per_run'] * 1e3:.3g} ms = "
-                  f"{info['estimated_s']:.3g} s locally (measured on the first runs, on this machine)")
+                  f"{info['estimated_s']:.3g} s locally (measured on the first runs, on this machine)", soft_wrap=True)
 
 
 # --------------------------------------------------------------------------- run
@@ -228,7 +228,7 @@ def status(
     state = "finished" if info["complete"] else (
         f"not finished: run sbhm study run {info['study_file']} --out {info['folder']} to resume")
     _console().print(f"study {info['study']} in {info['folder']}: {info['runs_done']} of {info['runs']} runs done "
-                     f"({info['chunks_done']} of {info['chunks']} chunks), {info['failed']} failed; {state}")
+                     f"({info['chunks_done']} of {info['chunks']} chunks), {info['failed']} failed; {state}", soft_wrap=True)
 
 
 # --------------------------------------------------------------------------- summary
@@ -262,9 +262,9 @@ def _print_summary(info: dict[str, Any]) -> None:
     from rich.table import Table
 
     out = _console()
-    out.print(f"study {info['study']} ({info['folder']}): {info['runs']} runs, {info['ok']} ok, {info['failed']} failed")
+    out.print(f"study {info['study']} ({info['folder']}): {info['runs']} runs, {info['ok']} ok, {info['failed']} failed", soft_wrap=True)
     for f in info["failures"]:
-        out.print(f"  run {f['run']}: {f['status']}")
+        out.print(f"  run {f['run']}: {f['status']}", soft_wrap=True)
     crit = info["criteria"]
     if crit:
         table = Table(box=None, pad_edge=False)
@@ -280,9 +280,9 @@ def _print_summary(info: dict[str, Any]) -> None:
         if worst:
             where = ", ".join(f"{k} = {_fmt(v)}" for k, v in worst["axes"].items())
             out.print(f"worst case: run {worst['run']} ({where}): {worst['name']} {_force(worst['value'])}, "
-                      f"{worst['ratio']:.2f} x its limit {_force(worst['limit'])}{' (scaled)' if worst['limit_scaled'] else ''}")
+                      f"{worst['ratio']:.2f} x its limit {_force(worst['limit'])}{' (scaled)' if worst['limit_scaled'] else ''}", soft_wrap=True)
         if info.get("all_passed") is not None:
-            out.print(f"runs passing every criterion: {info['all_passed']} of {info['ok']}")
+            out.print(f"runs passing every criterion: {info['all_passed']} of {info['ok']}", soft_wrap=True)
     if info.get("occupants") and crit:
         table = Table(box=None, pad_edge=False, title="per occupant: passed / runs, worst value")
         table.add_column("occupant")
@@ -299,7 +299,7 @@ def _print_summary(info: dict[str, Any]) -> None:
     t = info.get("tornado")
     if t and t.get("bars"):
         out.print(f"one-at-a-time sensitivity of {t['metric']} about run {t['baseline_run']} "
-                  f"({', '.join(f'{k} = {_fmt(v)}' for k, v in t['baseline'].items())}): {_fmt(t['baseline_value'])}")
+                  f"({', '.join(f'{k} = {_fmt(v)}' for k, v in t['baseline'].items())}): {_fmt(t['baseline_value'])}", soft_wrap=True)
         table = Table(box=None, pad_edge=False)
         for col in ("axis", "lowest", "highest", "range"):
             table.add_column(col, justify="left" if col == "axis" else "right")
@@ -313,10 +313,10 @@ def _print_summary(info: dict[str, Any]) -> None:
         for sc in s["scenarios"]:
             label = ", ".join(f"{k} = {_fmt(v)}" for k, v in sc["scenario"].items()) or "all runs"
             if "indices" not in sc:
-                out.print(f"Sobol indices of {s['metric']} ({label}): {sc['note']}")
+                out.print(f"Sobol indices of {s['metric']} ({label}): {sc['note']}", soft_wrap=True)
                 continue
             parts = [f"{k} S1 {v['S1']:.3f}" + (f" ST {v['ST']:.3f}" if "ST" in v else "") for k, v in sc["indices"].items()]
-            out.print(f"Sobol indices of {s['metric']} ({label}, {s['method']}): " + "; ".join(parts))
+            out.print(f"Sobol indices of {s['metric']} ({label}, {s['method']}): " + "; ".join(parts), soft_wrap=True)
 
 
 if __name__ == "__main__":  # pragma: no cover
