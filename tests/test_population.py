@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -84,7 +86,7 @@ def test_tables_scale_deflections_and_stiffness_by_lambda_l_and_hardware_is_kept
         if a.name == "seat_base":
             assert b == a
             continue
-        sa, sb = a.law.spring, b.law.spring
+        sa, sb = a.law.spring, b.law.spring  # type: ignore[union-attr]
         assert isinstance(sa, TabulatedStiffness) and isinstance(sb, TabulatedStiffness)
         np.testing.assert_allclose(sb.deflection, np.array(sa.deflection) * lam_l, rtol=1e-15)
         np.testing.assert_allclose(sb.stiffness, np.array(sa.stiffness) * lam_l, rtol=1e-15)
@@ -107,9 +109,9 @@ def test_roof_and_belt_keep_their_clearance_at_the_seated_position() -> None:
     scaled = sbhm.scale_occupant(model, preset="5F")
     eq = static_equilibrium(scaled)
     names = scaled.node_names
-    roof = scaled.element("head_roof").law
+    roof: Any = scaled.element("head_roof").law
     assert roof.gap - eq.u[names.index("head")] == pytest.approx(0.05, abs=1e-12)
-    belt = scaled.element("lap_belt").law
+    belt: Any = scaled.element("lap_belt").law
     delta_eq = eq.u[names.index("seat")] - eq.u[names.index("pelvis")]
     assert belt.slack + delta_eq == pytest.approx(0.01, abs=1e-12)
     # the same as placing them on the scaled body
@@ -118,8 +120,8 @@ def test_roof_and_belt_keep_their_clearance_at_the_seated_position() -> None:
     from sbhm.library import with_belt, with_roof
 
     direct = with_belt(with_roof(direct, sbhm.Roof(0.05)), sbhm.Belt(slack=0.01))
-    assert direct.element("head_roof").law.gap == pytest.approx(roof.gap, abs=1e-12)
-    assert direct.element("lap_belt").law.slack == pytest.approx(belt.slack, abs=1e-12)
+    assert direct.element("head_roof").law.gap == pytest.approx(roof.gap, abs=1e-12)  # type: ignore[union-attr]
+    assert direct.element("lap_belt").law.slack == pytest.approx(belt.slack, abs=1e-12)  # type: ignore[union-attr]
 
 
 def test_limits_follow_the_occupant() -> None:

@@ -70,7 +70,8 @@ def _reference_model(row: pd.Series) -> sbhm.Model:
     lumbar = model.element("lumbar")
     k = list(lumbar.law.spring.stiffness)
     k[2] = float(row["elements.lumbar.law.spring.stiffness[2]"])
-    model = model.with_element(dataclasses.replace(lumbar, law=dataclasses.replace(lumbar.law, spring=dataclasses.replace(lumbar.law.spring, stiffness=tuple(k)))))
+    spring = dataclasses.replace(lumbar.law.spring, stiffness=tuple(k))
+    model = model.with_element(dataclasses.replace(lumbar, law=dataclasses.replace(lumbar.law, spring=spring)))
     for name, value in (("seat_base", row["elements.seat_base.law.damping"]), ("cervical", 350.0)):
         e = model.element(name)
         model = model.with_element(dataclasses.replace(e, law=dataclasses.replace(e.law, damping=float(value))))

@@ -69,7 +69,8 @@ BAD = {
     "excitation value": (("[5.0, 10.0]", "[5.0, -1.0]"), "excitation.peak_velocity", "peak_velocity [m/s] must be > 0", 14),
     "excitation field": (("kind = \"upthrow\"", "kind = \"upthrow\"\npeak = 3.0"), "excitation.peak", "upthrow has no field 'peak'", 14),
     "history criterion": (("[parameters]", "[outputs]\ncriteria = [\"dri\"]\n[parameters]"), "outputs.criteria[0]", "time history", 17),
-    "unknown channel": (("[parameters]", "[outputs]\nchannels = [\"neck\"]\n[parameters]"), "outputs.channels[0]", "no section or element 'neck'", 17),
+    "unknown channel": (("[parameters]", "[outputs]\nchannels = [\"neck\"]\n[parameters]"), "outputs.channels[0]",
+                        "no section or element 'neck'", 17),
 }
 
 
@@ -155,7 +156,7 @@ def test_paths_parse_check_apply_and_map_to_variants() -> None:
     assert P.check(P.parse("nodes.head.mass"), model) == 5.31
     assert P.check(P.parse("elements.seat_base.law.damping"), model) == 2000.0
     changed = P.apply(model, P.parse("elements.lumbar.law.spring.stiffness[2]"), 1.0e6)
-    assert changed.element("lumbar").law.spring.stiffness[2] == 1.0e6
+    assert changed.element("lumbar").law.spring.stiffness[2] == 1.0e6  # type: ignore[union-attr]
     assert P.variant_name(P.parse("elements.seat_base.law.damping"), model) == "seat_base.damping"
     assert P.variant_name(P.parse("elements.head_roof.law.gap"), model) == "head_roof.gap"
     assert P.variant_name(P.parse("elements.head_roof.law.spring.k"), model) == "head_roof.k"

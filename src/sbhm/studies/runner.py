@@ -352,16 +352,15 @@ def _run_dask(ctx: RunContext, store: StudyStore, pending: list[int], address: s
         n_workers = workers or os.cpu_count() or 1
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None,
                                silence_logs=logging.ERROR)
-        threads: int | None = max(1, (os.cpu_count() or 1) // n_workers)
         client = Client(cluster, timeout=timeout)
     else:
         try:
             client = Client(address, timeout=timeout)
         except (OSError, TimeoutError) as exc:
             raise InputError(f"--address {address}: no Dask scheduler answered within {timeout:g} s ({exc})") from None
-        threads = None
     try:
         client.wait_for_workers(1, timeout=timeout)
+        threads = _threads_per_task(client)
         shared = client.scatter(ctx, broadcast=True)
         slots = 2 * max(1, len(client.scheduler_info()["workers"]))
         queue = list(pending)
@@ -391,6 +390,17 @@ def _run_dask(ctx: RunContext, store: StudyStore, pending: list[int], address: s
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _threads_per_task(client: Any) -> int:
+    """Numba threads per task so that the tasks running at once on a host share its
+    cores: its cores over the Dask threads of all its workers (the least over hosts)."""
+    workers = client.scheduler_info()["workers"]
+    cores = client.run(os.cpu_count)
+    per_host: dict[str, int] = {}
+    for w in workers.values():
+        per_host[w["host"]] = per_host.get(w["host"], 0) + int(w["nthreads"])
+    return max(1, min((cores.get(a) or 1) // per_host[w["host"]] for a, w in workers.items()))
 
 
 def time_per_run(ctx: RunContext, runs: int = 4, threads: int | None = None) -> float:

@@ -1,0 +1,182 @@
+"""Study measurements (plain script): the study path against simulate_batch, a large
+study's throughput and memory, and Dask against local.
+
+    PYTHONPATH=src python benchmarks/study.py [--runs N] [--large N] [--duration S] [--solver euler|rk4]
+
+* overhead: the same N runs (SBHM, 0.5 s window, upthrow 7.5 m/s, seat-base damping
+  varied) through ``simulate_batch`` on ``model_variants`` directly, and through the
+  study's chunk function (:func:`sbhm.studies.runner.compute_chunk`) with section peaks
+  only (``outputs.elements = false``) and with element peaks and deflection ranges
+  (the default; interim probe elements, docs/studies.md); best of 3, ms per run.
+* large: ``sbhm study run`` of a grid of ``--large`` runs (occupants x velocities x
+  dampings) in a fresh process, at two sizes (``--large`` and a quarter of it): wall
+  time, runs/s and the peak resident set of the process (so it includes Python, numpy,
+  numba and the loaded kernel).
+* dask: the same study of ``--runs`` runs locally and on a ``LocalCluster`` of 2
+  worker processes (1 thread each), in fresh processes: wall time of the run itself and
+  of the whole command (cluster start included).
+
+Nothing here is a test; the figures go into the README by hand, with the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+STUDY = """\
+[study]
+name = "bench"
+solver = "{solver}"
+duration = {duration}
+[model]
+name = "sbhm"
+[occupants]
+presets = ["5F", "50M", "95M"]
+[excitation]
+kind = "upthrow"
+peak_velocity = {{ low = 5.0, high = 10.0, num = {n_v} }}
+[parameters]
+"elements.seat_base.law.damping" = {{ low = 1000.0, high = 4000.0, num = {n_c} }}
+[outputs]
+elements = {elements}
+"""
+
+WORKER = r"""
+import json, resource, sys, time
+from sbhm.studies.runner import run_study
+from sbhm.studies.spec import read_study_file
+args = json.loads(sys.argv[1])
+study = read_study_file(args["file"])
+t = time.perf_counter()
+store = run_study(study, args["out"], scheduler=args["scheduler"], workers=args.get("workers"), chunk=args.get("chunk"))
+wall = time.perf_counter() - t
+print(json.dumps({"wall": wall, "runs": store.runs, "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def _study_file(folder: Path, runs: int, duration: float, solver: str, elements: bool = True) -> Path:
+    n_v = 10
+    n_c = max(1, round(runs / (3 * n_v)))
+    path = folder / f"study-{runs}-{int(elements)}-{solver}.toml"
+    path.write_text(STUDY.format(solver=solver, duration=duration, n_v=n_v, n_c=n_c, elements=str(elements).lower()))
+    return path
+
+
+def _fresh(args: dict) -> dict:  # type: ignore[type-arg]
+    t = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-c", WORKER, json.dumps(args)], capture_output=True, text=True, env=dict(os.environ))
+    if proc.returncode != 0:
+        raise SystemExit(proc.stderr)
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    out["command_wall"] = time.perf_counter() - t
+    return out
+
+
+def overhead(runs: int, duration: float, solver: str, folder: Path) -> None:
+    import numpy as np
+
+    import sbhm
+    from sbhm.studies.runner import compute_chunk, prepare
+    from sbhm.studies.spec import read_study_file
+
+    model = sbhm.load_model("sbhm")
+    damping = np.linspace(1000.0, 4000.0, runs)
+    exc = sbhm.upthrow(7.5)
+    path = folder / "overhead.toml"
+    text = (f'[study]\nsolver = "{solver}"\nduration = {duration}\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\n'
+            f'peak_velocity = 7.5\n[parameters]\n"elements.seat_base.law.damping" = {{ low = 1000.0, high = 4000.0, num = {runs} }}\n')
+    path.write_text(text + "[outputs]\nelements = false\n")
+    bare = prepare(read_study_file(path))
+    path.write_text(text)
+    full = prepare(read_study_file(path))
+
+    def batch() -> None:
+        sbhm.simulate_batch(sbhm.model_variants(model, {"seat_base.damping": damping}), exc, duration=duration,
+                            solver=solver)  # type: ignore[arg-type]
+
+    cases = {"simulate_batch(model_variants)": batch,
+             "study chunk, section peaks only": lambda: compute_chunk(bare, 0, runs),
+             "study chunk, + element peaks and deflections": lambda: compute_chunk(full, 0, runs)}
+    for f in cases.values():  # warm: compile or load the kernel
+        f()
+    best: dict[str, float] = {}
+    for _ in range(3):  # interleaved rounds, best of 3
+        for name, f in cases.items():
+            t = time.perf_counter()
+            f()
+            best[name] = min(best.get(name, float("inf")), time.perf_counter() - t)
+    base = best["simulate_batch(model_variants)"]
+    print(f"overhead: {runs} runs, SBHM, {duration:g} s window, {solver}, upthrow 7.5 m/s, seat-base damping varied")
+    for name, t in best.items():
+        print(f"  {name:46s} {t / runs * 1e3:8.3f} ms/run   x{t / base:.3f}")
+
+
+def large(runs: int, duration: float, solver: str, folder: Path) -> None:
+    print(f"large: grid studies (3 occupants x 10 velocities x dampings), SBHM, {duration:g} s window, {solver}, local, fresh process")
+    rows = []
+    for n in (max(30, runs // 4), runs):
+        path = _study_file(folder, n, duration, solver)
+        out = _fresh({"file": str(path), "out": str(folder / f"large-{n}"), "scheduler": "local"})
+        rows.append(out)
+        print(f"  {out['runs']:7d} runs: {out['wall']:8.2f} s  {out['runs'] / out['wall']:8.1f} runs/s  peak RSS {out['rss_mib']:7.1f} MiB")
+    (a, b) = rows
+    print(f"  marginal rate between the two: {(b['runs'] - a['runs']) / (b['wall'] - a['wall']):.1f} runs/s "
+          "(the fixed cost of the first chunk -- kernel load, models -- taken out)")
+
+
+def dask(runs: int, duration: float, solver: str, folder: Path) -> None:
+    import logging
+
+    from distributed import LocalCluster
+
+    from sbhm.studies.runner import run_study
+    from sbhm.studies.spec import read_study_file
+
+    path = _study_file(folder, runs, duration, solver)
+    warm = _study_file(folder, 30, 0.01, solver)
+    n = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    print(f"dask: the same {runs}-run study locally and on a LocalCluster of 2 worker processes x 1 thread ({n} cores here),")
+    print("  each after a warm-up study that loads the kernel (steady throughput; cold starts below)")
+    run_study(read_study_file(warm), folder / "warm-local")
+    t = time.perf_counter()
+    run_study(read_study_file(path), folder / "local")
+    local = time.perf_counter() - t
+    t = time.perf_counter()
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+        start = time.perf_counter() - t
+        run_study(read_study_file(warm), folder / "warm-dask", scheduler="dask", address=cluster.scheduler_address)
+        t = time.perf_counter()
+        run_study(read_study_file(path), folder / "dask", scheduler="dask", address=cluster.scheduler_address)
+        remote = time.perf_counter() - t
+    print(f"  local            {local:7.2f} s  {runs / local:7.1f} runs/s")
+    print(f"  dask, 2 workers  {remote:7.2f} s  {runs / remote:7.1f} runs/s   (cluster start {start:.1f} s)")
+    print(f"  dask / local throughput: {local / remote:.2f}")
+    cold_local = _fresh({"file": str(path), "out": str(folder / "cold-local"), "scheduler": "local"})
+    cold_dask = _fresh({"file": str(path), "out": str(folder / "cold-dask"), "scheduler": "dask", "workers": 2})
+    print(f"  cold, fresh process: local {cold_local['command_wall']:.1f} s, dask --workers 2 {cold_dask['command_wall']:.1f} s "
+          "(interpreter, imports, kernel load and cluster start included)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=300, help="runs of the overhead and dask cases")
+    parser.add_argument("--large", type=int, default=3000, help="runs of the large study")
+    parser.add_argument("--duration", type=float, default=0.5, help="window [s]")
+    parser.add_argument("--solver", default="euler", choices=["euler", "rk4"])
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        overhead(args.runs, args.duration, args.solver, folder)
+        large(args.large, args.duration, args.solver, folder)
+        dask(args.runs, args.duration, args.solver, folder)
+
+
+if __name__ == "__main__":
+    main()
