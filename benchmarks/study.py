@@ -7,7 +7,7 @@ study's throughput and memory, and Dask against local.
   varied) through ``simulate_batch`` on ``model_variants`` directly, and through the
   study's chunk function (:func:`sbhm.studies.runner.compute_chunk`) with section peaks
   only (``outputs.elements = false``) and with element peaks and deflection ranges
-  (the default; interim probe elements, docs/studies.md); best of 3, ms per run.
+  (the default; interim probe elements, docs/studies.md); best of 5, ms per run.
 * large: ``sbhm study run`` of a grid of ``--large`` runs (occupants x velocities x
   dampings) in a fresh process, at two sizes (``--large`` and a quarter of it): wall
   time, runs/s and the peak resident set of the process (so it includes Python, numpy,
@@ -65,7 +65,10 @@ def _study_file(folder: Path, runs: int, duration: float, solver: str, elements:
     n_v = 10
     n_c = max(1, round(runs / (3 * n_v)))
     path = folder / f"study-{runs}-{int(elements)}-{solver}.toml"
-    path.write_text(STUDY.format(solver=solver, duration=duration, n_v=n_v, n_c=n_c, elements=str(elements).lower()))
+    text = STUDY.format(solver=solver, duration=duration, n_v=n_v, n_c=n_c, elements=str(elements).lower())
+    if n_c == 1:  # a single damping: a number, not a grid of one point
+        text = text.replace("{ low = 1000.0, high = 4000.0, num = 1 }", "2000.0")
+    path.write_text(text)
     return path
 
 
@@ -107,15 +110,19 @@ def overhead(runs: int, duration: float, solver: str, folder: Path) -> None:
     for f in cases.values():  # warm: compile or load the kernel
         f()
     best: dict[str, float] = {}
-    for _ in range(3):  # interleaved rounds, best of 3
+    cpu: dict[str, float] = {}
+    for _ in range(5):  # interleaved rounds, best of 5 (the least disturbed by other load)
         for name, f in cases.items():
-            t = time.perf_counter()
+            c, t = time.process_time(), time.perf_counter()
             f()
             best[name] = min(best.get(name, float("inf")), time.perf_counter() - t)
-    base = best["simulate_batch(model_variants)"]
-    print(f"overhead: {runs} runs, SBHM, {duration:g} s window, {solver}, upthrow 7.5 m/s, seat-base damping varied")
+            cpu[name] = min(cpu.get(name, float("inf")), time.process_time() - c)
+    base, base_cpu = best["simulate_batch(model_variants)"], cpu["simulate_batch(model_variants)"]
+    print(f"overhead: {runs} runs, SBHM, {duration:g} s window, {solver}, upthrow 7.5 m/s, seat-base damping varied;")
+    print("  wall time and CPU time of this process (all threads), best of 5 interleaved rounds")
     for name, t in best.items():
-        print(f"  {name:46s} {t / runs * 1e3:8.3f} ms/run   x{t / base:.3f}")
+        print(f"  {name:46s} wall {t / runs * 1e3:7.3f} ms/run x{t / base:.3f}   cpu {cpu[name] / runs * 1e3:7.3f} ms/run "
+              f"x{cpu[name] / base_cpu:.3f}")
 
 
 def large(runs: int, duration: float, solver: str, folder: Path) -> None:
@@ -170,12 +177,13 @@ def main() -> None:
     parser.add_argument("--large", type=int, default=3000, help="runs of the large study")
     parser.add_argument("--duration", type=float, default=0.5, help="window [s]")
     parser.add_argument("--solver", default="euler", choices=["euler", "rk4"])
+    parser.add_argument("--cases", default="overhead,large,dask", help="comma-separated subset of overhead, large, dask")
     args = parser.parse_args()
+    cases = {"overhead": (overhead, args.runs), "large": (large, args.large), "dask": (dask, args.runs)}
     with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
-        overhead(args.runs, args.duration, args.solver, folder)
-        large(args.large, args.duration, args.solver, folder)
-        dask(args.runs, args.duration, args.solver, folder)
+        for name in args.cases.split(","):
+            f, runs = cases[name.strip()]
+            f(runs, args.duration, args.solver, Path(tmp))
 
 
 if __name__ == "__main__":

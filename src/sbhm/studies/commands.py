@@ -49,6 +49,9 @@ def _guard(work: Callable[[], T]) -> T:
     """Run ``work``; an input error is one ``error:`` line and exit code 2."""
     try:
         return work()
+    except KeyboardInterrupt:
+        sys.stderr.write("error: interrupted; the finished chunks are kept: run the same command again to resume\n")
+        raise typer.Exit(130) from None
     except InputError as exc:
         if os.environ.get("SBHM_DEBUG"):
             import traceback
@@ -214,12 +217,12 @@ def status(
 
         store = open_store(folder)
         finished = store.finished()
-        frame = store.read_chunks(finished)
+        frame = store.read_chunks(finished, columns=["status"])
         done = int(len(frame))
         failed = int((frame["status"] != "ok").sum()) if done else 0
         return {"study": store.manifest["study"], "folder": str(store.root), "runs": store.runs, "runs_done": done,
                 "chunks": store.chunks, "chunks_done": len(finished), "failed": failed, "complete": store.complete,
-                "study_file": store.manifest["study_file"]}
+                "study_file": store.manifest.get("study_path", store.manifest["study_file"])}
 
     info = _guard(work)
     if as_json:

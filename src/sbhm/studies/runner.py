@@ -173,8 +173,9 @@ def run_kernel(
                 solve(idx[: idx.size // 2])
                 solve(idx[idx.size // 2 :])
                 return
-            for name in frame.columns:
-                put(name, idx, frame[name].to_numpy())
+            values = frame.to_numpy()
+            for j, name in enumerate(frame.columns):
+                put(name, idx, values[:, j])
 
         if n:
             solve(np.arange(n))

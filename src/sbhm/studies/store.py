@@ -39,14 +39,17 @@ FORMAT = 1
 MANIFEST = "manifest.json"
 RESULTS = "results.parquet"
 CHUNKS = "chunks"
-#: the chunk size when none is given: about 100 chunks, 8 to 1 000 runs each
-MIN_CHUNK, MAX_CHUNK, TARGET_CHUNKS = 8, 1000, 100
+#: the chunk size when none is given: a chunk costs about as much as two runs of its
+#: own (models, frames, a file), so chunks hold 64 runs or more (up to 1 000, about a
+#: hundredth of a large study); a small study still gets at least 4 chunks
+MIN_CHUNK, MAX_CHUNK, TARGET_CHUNKS, MIN_CHUNKS = 64, 1000, 100, 4
 
 
 def default_chunk(runs: int) -> int:
     """Runs per chunk for ``runs`` runs when ``--chunk`` is not given (depends on
     ``runs`` only, so every machine cuts a study the same way)."""
-    return max(1, min(runs, max(MIN_CHUNK, min(MAX_CHUNK, -(-runs // TARGET_CHUNKS)))))
+    small = -(-runs // MIN_CHUNKS)
+    return max(1, min(runs, max(min(MIN_CHUNK, small), min(MAX_CHUNK, -(-runs // TARGET_CHUNKS)))))
 
 
 def _fsync_dir(path: Path) -> None:
@@ -143,8 +146,9 @@ class StudyStore:
         atomic_write(target, write)
         return target
 
-    def read_chunks(self, chunks: Sequence[int]) -> pd.DataFrame:
-        frames = [pd.read_parquet(self.chunk_path(c)) for c in chunks]
+    def read_chunks(self, chunks: Sequence[int], columns: Sequence[str] | None = None) -> pd.DataFrame:
+        """The rows of finished ``chunks`` (only ``columns``, when given), in order."""
+        frames = [pd.read_parquet(self.chunk_path(c), columns=list(columns) if columns else None) for c in chunks]
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
@@ -155,6 +159,7 @@ def _manifest(study: Study, runs: int, chunk: int, columns: Sequence[str], layou
         "format": FORMAT,
         "study": study.name,
         "study_file": study.path.name,
+        "study_path": str(study.path),
         "study_sha256": study.sha256,
         "inputs_sha256": dict(sorted(study.inputs.items())),
         "runs": runs,
