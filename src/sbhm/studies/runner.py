@@ -43,7 +43,9 @@ from sbhm.studies.store import StudyStore, create_or_resume
 from sbhm.variants import model_variants
 
 #: the solvers :func:`sbhm.simulate_batch` takes; a study with another solver runs its
-#: runs one by one through :func:`sbhm.simulate` (until the batch kernel takes it)
+#: runs one by one through :func:`sbhm.simulate` (add "adaptive" when the batch kernel
+#: takes it). Element peaks and deflection ranges come from :mod:`sbhm.studies.probes`
+#: until the batch kernel reports them (then drop the probes in :func:`run_kernel`).
 BATCH_SOLVERS = ("euler", "rk4")
 SCHEDULERS = ("local", "dask")
 
@@ -173,7 +175,11 @@ def run_kernel(
                 solve(idx[: idx.size // 2])
                 solve(idx[idx.size // 2 :])
                 return
-            values = frame.to_numpy()
+            if "status" in frame.columns:  # a batch kernel that reports failed runs itself
+                for i, message in zip(idx, frame.pop("status")):
+                    if message != "ok":
+                        failed[int(i)] = _sentence(RuntimeError(message))
+            values = frame.to_numpy(dtype=float)
             for j, name in enumerate(frame.columns):
                 put(name, idx, values[:, j])
 
