@@ -31,6 +31,7 @@ from sbhm.cli.ride import ride_command
 from sbhm.cli.simulate import simulate_command
 from sbhm.cli.vibration import modes_command, response_command
 from sbhm.report.commands import report_cli
+from sbhm.studies.commands import app as study_app
 
 try:  # typer >= 0.2x vendors click as typer._click; older releases use click itself
     from typer._click.exceptions import ClickException
@@ -181,6 +182,8 @@ COMMANDS: dict[str, Callable[..., None]] = {
 }
 for _name, _function in COMMANDS.items():
     app.command(_name, cls=_Command)(guarded(_function))
+# sbhm study check|run|status|summary: the command group lives with the studies
+app.add_typer(study_app, name="study", help="Design studies: check, run (local or Dask, resumable), status and summary of a study file.")
 
 
 def main() -> None:  # pragma: no cover - thin wrapper for `python -m sbhm` and `python -m sbhm.cli`
