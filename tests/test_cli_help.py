@@ -59,7 +59,7 @@ def rendered(name: str) -> str:
 
 
 def test_the_tree_has_every_command() -> None:
-    assert COMMANDS == sorted(["models", "simulate", "assess", "calibrate", "compare", "modes", "response", "ride", "report"])
+    assert COMMANDS == sorted(["models", "simulate", "assess", "calibrate", "compare", "modes", "response", "ride", "report", "study"])
 
 
 @pytest.mark.parametrize("name", COMMANDS)
