@@ -173,5 +173,5 @@ def test_paths_parse_check_apply_and_map_to_variants() -> None:
                        ("elements.lumbar.law.damping[1]", "single number")):
         with pytest.raises(InputError, match=re.escape(words)):
             P.check(P.parse(bad), model)
-    with pytest.raises(InputError, match=r"elements.seat_base.law.damping = -1: damping c \[N s/m\] must be >= 0"):
+    with pytest.raises(InputError, match=r"elements.seat_base.law.damping = -1: spring_damper.damping \(damping c\) \[N s/m\] must be >= 0"):
         P.apply(model, P.parse("elements.seat_base.law.damping"), -1.0)
