@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 from sbhm.cli import app
 
 ROOT = Path(__file__).resolve().parents[1]
+NOTICE = "compiling the solver"
 PAGE = ROOT / "docs" / "bad-input.md"
 
 #: files the cases read, written into a scratch folder (names as the cases use them)
@@ -108,7 +109,10 @@ def results(tmp_path_factory: pytest.TempPathFactory) -> list[tuple[str, str, in
     try:
         for line, what in CASES:
             r = runner.invoke(app, line.split())
-            rows.append((line, what, r.exit_code, r.stderr, sorted(set(os.listdir(folder)) - before)))
+            # the first run after an install says "compiling the solver (once)..." before
+            # the work starts (sbhm.cli.compile_notice): a notice, not part of the error
+            err = "".join(x for x in r.stderr.splitlines(keepends=True) if not x.startswith(NOTICE))
+            rows.append((line, what, r.exit_code, err, sorted(set(os.listdir(folder)) - before)))
     finally:
         os.chdir(cwd)
     return rows
