@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -156,6 +156,22 @@ def linear_block(spring: TabulatedStiffness | TabulatedForce, element: str = "el
     return best
 
 
+def block_in(spring: Table, element: str, lower: float, upper: float) -> tuple[int, int]:
+    """Indices ``(lo, hi)`` of the table's knots in ``[lower, upper]`` [m], which must be
+    a linear block spanning 0 (InputError otherwise)."""
+    x = np.asarray(spring.deflection, dtype=float)
+    tol = 1e-12 * max(abs(lower), abs(upper), 1e-300)
+    idx = np.flatnonzero((x >= lower - tol) & (x <= upper + tol))
+    if idx.size < 2 or not (x[idx[0]] <= 0.0 <= x[idx[-1]]):
+        raise InputError(
+            f"element {element!r}: its linear range [{lower:g}, {upper:g}] m must hold two table knots at least and span 0"
+        )
+    lo, hi = int(idx[0]), int(idx[-1])
+    if not _in_line(spring, lo, hi, lo, hi):
+        raise InputError(f"element {element!r}: the table is not linear on its linear range [{lower:g}, {upper:g}] m")
+    return lo, hi
+
+
 def _in_line(spring: Table, a: int, b: int, a0: int, b0: int) -> bool:
     """Are knots a..b in the linear relation of the block a0..b0?"""
     x = np.asarray(spring.deflection, dtype=float)
@@ -197,6 +213,12 @@ class Parametrisation:
         damping by the literature ranges (module docstring).
     max_ratio : float
         Upper bound of each knot's stiffness ratio to its inner neighbour (> 1).
+    linear_ranges : mapping, optional
+        Element → ``(x_lower, x_upper)`` [m]: its linear range, given instead of found
+        from the table (:func:`linear_block`). A table re-knotted beyond its linear range
+        (:func:`sbhm.calibration.knots.auto_knots`) can have new knots that continue the
+        linear characteristic (a tension side extrapolated at the linear stiffness); they
+        are unknowns, not part of the fixed range. The knots inside must be linear.
     """
 
     def __init__(
@@ -208,6 +230,7 @@ class Parametrisation:
         free_linear: bool = False,
         literature_bounds: bool = False,
         max_ratio: float = 10.0,
+        linear_ranges: Mapping[str, tuple[float, float]] | None = None,
     ) -> None:
         if not isinstance(model, Model):
             raise InputError(f"model must be a sbhm Model (see sbhm.load_model), got {type(model).__name__}")
@@ -240,10 +263,15 @@ class Parametrisation:
                 raise InputError(f"element {name!r} has no damping to fit")
         self.tables: list[TableUnknowns] = []
         params: list[Parameter] = []
+        self.linear_ranges: dict[str, tuple[float, float]] = {}
         for name in chosen:
             spring = table_of(model, name)
-            lo, hi = linear_block(spring, name)
+            if linear_ranges is not None and name in linear_ranges:
+                lo, hi = block_in(spring, name, *linear_ranges[name])
+            else:
+                lo, hi = linear_block(spring, name)
             x = np.asarray(spring.deflection, dtype=float)
+            self.linear_ranges[name] = (float(x[lo]), float(x[hi]))
             if isinstance(spring, TabulatedStiffness):
                 y = np.asarray(spring.stiffness, dtype=float)
                 slope, law = float(y[lo]), "stiffness"
@@ -361,6 +389,43 @@ class Parametrisation:
         """Typical magnitude of each parameter (finite-difference steps)."""
         return np.array([max(abs(p.start), 100.0 if p.kind == "damping" else 0.1) for p in self.parameters])
 
+    def roughness(self, x: np.ndarray) -> np.ndarray:
+        """The roughness of the tables at ``x``: one row per pair of neighbouring knots
+        beyond a linear range, on the same side of the same table (see ``smoothing`` in
+        :func:`sbhm.calibration.fit`).
+
+        For a stiffness table the row is the change of the growth rate of ``log k`` per
+        linear-range length between the two segments, ``g_j = log(r_j) x_L / (x_j -
+        x_inner)``, ``x_L`` the end of the linear range on that side: 0 where ``k``
+        grows exponentially at one rate, e.g. on a straight line in ``log k``. For a
+        force table it is the change of the segment slope ratio. Dimensionless."""
+        x = np.asarray(x, dtype=float)
+        rows: list[float] = []
+        for a, b, ha, hb, law in self._rough_pairs():
+            if law == "stiffness":
+                rows.append(math.log(max(x[b], 1e-300)) / hb - math.log(max(x[a], 1e-300)) / ha)
+            else:
+                rows.append(float(x[b] - x[a]))
+        return np.array(rows)
+
+    def _rough_pairs(self) -> list[tuple[int, int, float, float, str]]:
+        """(index a, index b, scaled segment a, scaled segment b, law) per roughness row."""
+        pairs = []
+        for t in self.tables:
+            kind = "k_ratio" if t.law == "stiffness" else "slope"
+            for side in (range(t.hi + 1, t.x.size), range(t.lo - 1, -1, -1)):
+                chain = []
+                for j in side:
+                    name = f"{t.element}.{kind}[{j}]"
+                    if name not in self._index:
+                        continue
+                    inner = j - 1 if j > t.hi else j + 1
+                    end = abs(t.x[t.hi] if j > t.hi else t.x[t.lo]) or abs(t.x[j] - t.x[inner])
+                    chain.append((self._index[name], abs(t.x[j] - t.x[inner]) / end))
+                for (ia, ha), (ib, hb) in zip(chain, chain[1:]):
+                    pairs.append((ia, ib, ha, hb, t.law))
+        return pairs
+
 
 def refine_table(model: Model, element: str, deflections: Sequence[float]) -> Model:
     """``model`` with ``element``'s table resampled on more knots (the unknowns of a fit
@@ -451,6 +516,7 @@ __all__ = [
     "Parametrisation",
     "Table",
     "TableUnknowns",
+    "block_in",
     "check_constraints",
     "is_monotonic",
     "linear_block",

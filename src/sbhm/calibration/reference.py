@@ -46,6 +46,7 @@ import numpy as np
 
 from sbhm import units as U
 from sbhm.calibration.channels import SPINAL, ChannelKind, channel_kind, channel_quantity, channel_series, split_header
+from sbhm.calibration.targets import TargetCase, TargetSpec, load_target_case
 from sbhm.errors import InputError
 from sbhm.excitation import Excitation, HalfSine, PiecewiseAcceleration, Sine
 from sbhm.excitation_spec import GRAMMAR, KINDS, ExcitationSpec
@@ -422,20 +423,22 @@ def default_names(paths: Sequence[str | Path], taken: Sequence[str] = ()) -> lis
 
 
 def load_cases(
-    specs: Sequence[str | CaseSpec],
+    specs: Sequence[str | CaseSpec | TargetSpec],
     *,
     channels: Sequence[str] | Mapping[str, str] | None = None,
     units: Mapping[str, str] | None = None,
     tension_positive: bool = False,
     check_sign: bool = True,
     base_dir: str | Path | None = None,
-) -> list[ReferenceCase]:
-    """Several cases (spec strings, or :class:`CaseSpec` from :func:`read_cases_toml`), with
-    distinct names: an explicit name is kept (two equal ones are an InputError); a case
-    without one gets :func:`default_names` of its file, so two ``…/timeseries.csv`` files
-    become ``a/timeseries`` and ``b/timeseries``. The options apply to every case that
-    does not set its own."""
-    parsed = [s if isinstance(s, CaseSpec) else parse_case_spec(s, base_dir=base_dir) for s in specs]
+) -> list[Any]:
+    """Several cases (spec strings, or :class:`CaseSpec` / :class:`~sbhm.calibration.targets.TargetSpec`
+    from :func:`read_cases_toml`), with distinct names: an explicit name is kept (two equal
+    ones are an InputError); a case without one gets :func:`default_names` of its file (a
+    target case: of its base-motion file), so two ``…/timeseries.csv`` files become
+    ``a/timeseries`` and ``b/timeseries``. The options apply to every reference case that
+    does not set its own. Returns :class:`ReferenceCase` and
+    :class:`~sbhm.calibration.targets.TargetCase` objects in the order given."""
+    parsed = [s if isinstance(s, (CaseSpec, TargetSpec)) else parse_case_spec(s, base_dir=base_dir) for s in specs]
     if not parsed:
         raise InputError("give at least one reference case")
     explicit = [c.name for c in parsed if c.name is not None]
@@ -443,12 +446,17 @@ def load_cases(
     if dup is not None:
         raise InputError(f"two reference cases are named {dup!r}; give them distinct names (NAME=REFERENCE:EXCITATION)")
     unnamed = [c for c in parsed if c.name is None]
-    names = iter(default_names([c.reference for c in unnamed], taken=explicit))
-    return [
-        load_case(c, channels=channels, units=units, tension_positive=tension_positive, check_sign=check_sign,
-                  name=c.name if c.name is not None else next(names))
-        for c in parsed
-    ]
+    stems = [c.default_stem() if isinstance(c, TargetSpec) else c.reference for c in unnamed]
+    names = iter(default_names(stems, taken=explicit))
+    out: list[Any] = []
+    for c in parsed:
+        label = c.name if c.name is not None else next(names)
+        if isinstance(c, TargetSpec):
+            out.append(load_target_case(c, label))
+        else:
+            out.append(load_case(c, channels=channels, units=units, tension_positive=tension_positive,
+                                 check_sign=check_sign, name=label))
+    return out
 
 
 def _resolve(text: str, root: Path | None) -> Path:
@@ -472,12 +480,16 @@ def reference_from_result(
     return ReferenceCase(name, excitation, result.time[keep], chans)
 
 
-_TOML_KEYS = ("spec", "reference", "excitation", "channels", "units", "tension_positive", "check_sign", "name")
+_TOML_KEYS = ("spec", "reference", "excitation", "channels", "units", "tension_positive", "check_sign", "name", "targets",
+              "duration")
+#: keys of a history case that a target case (``targets =``) cannot have
+_HISTORY_ONLY = ("spec", "reference", "channels", "units", "tension_positive", "check_sign")
 
 
-def read_cases_toml(path: str | Path) -> list[CaseSpec]:
+def read_cases_toml(path: str | Path) -> list[CaseSpec | TargetSpec]:
     """Case specs from a TOML file: one ``[[case]]`` table per case, either with a spec
-    string or with the reference and its excitation apart, e.g.
+    string or with the reference and its excitation apart, or a peak-target case
+    (:mod:`sbhm.calibration.targets`) with an excitation and ``targets``, e.g.
 
     .. code-block:: toml
 
@@ -491,6 +503,12 @@ def read_cases_toml(path: str | Path) -> list[CaseSpec]:
         [[case]]
         reference = "ref10.csv"
         excitation = { kind = "upthrow", peak_velocity = 10 }   # or "upthrow:peak_velocity=10"
+
+        [[case]]
+        name = "50 ms"
+        excitation = "csv:pulse_50ms.csv,quantity=acceleration"
+        targets = { "lumbar.max_compression_N" = 7640.0 }      # peak columns, SI units
+        duration = 0.15                                        # optional window [s]
 
     Relative paths are taken from the TOML file's folder.
     """
@@ -506,12 +524,17 @@ def read_cases_toml(path: str | Path) -> list[CaseSpec]:
     tables = data.get("case")
     if not isinstance(tables, list) or not tables or not all(isinstance(t, dict) for t in tables):
         raise InputError(f"case file {p} needs at least one [[case]] table with a spec")
-    out = []
+    out: list[CaseSpec | TargetSpec] = []
     for i, table in enumerate(tables, start=1):
         where = f"case file {p}, case {i}"
         unknown = sorted(set(table) - set(_TOML_KEYS))
         if unknown:
             raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed: {', '.join(_TOML_KEYS)}")
+        if "targets" in table:
+            out.append(_target_spec(where, table, p))
+            continue
+        if "duration" in table:
+            raise InputError(f"{where}: duration is for target cases (with targets =); a history case runs over its reference's time")
         if "spec" in table:
             if "reference" in table or "excitation" in table:
                 raise InputError(f"{where}: give either spec or reference and excitation, not both")
@@ -545,9 +568,32 @@ def read_cases_toml(path: str | Path) -> list[CaseSpec]:
     return out
 
 
-def load_cases_toml(path: str | Path) -> list[ReferenceCase]:
-    """The reference cases of a TOML case file (:func:`read_cases_toml`), named as
-    :func:`load_cases` names them."""
+def _target_spec(where: str, table: Mapping[str, Any], p: Path) -> TargetSpec:
+    """The :class:`TargetSpec` of a ``[[case]]`` table with ``targets``."""
+    extra = [k for k in _HISTORY_ONLY if k in table]
+    if extra:
+        raise InputError(f"{where}: a target case (targets =) takes name, excitation, targets and duration, not {extra[0]}")
+    if "excitation" not in table:
+        raise InputError(f'{where}: a target case needs an excitation, e.g. excitation = "csv:pulse.csv,quantity=acceleration"')
+    motion = table["excitation"]
+    if not isinstance(motion, (str, dict)):
+        raise InputError(f"{where}: excitation must be a spec string or a table, got {motion!r}")
+    targets = table["targets"]
+    if not isinstance(targets, dict) or not targets:
+        raise InputError(f'{where}: targets must be a table of peak columns, e.g. targets = {{ "lumbar.max_compression_N" = 7640.0 }}')
+    duration = table.get("duration")
+    if duration is not None and (isinstance(duration, bool) or not isinstance(duration, (int, float))):
+        raise InputError(f"{where}: duration must be a number [s] > 0, got {duration!r}")
+    name = _text(where, "name", table["name"]) if "name" in table else None
+    exc = parse_excitation(motion, base_dir=p.parent, what=f"{where}: excitation")
+    spec = TargetSpec(name, exc, dict(targets), None if duration is None else float(duration), p)
+    load_target_case(spec, name or "check")  # every bad target or duration is an error now, naming the file
+    return spec
+
+
+def load_cases_toml(path: str | Path) -> list[ReferenceCase | TargetCase]:
+    """The cases of a TOML case file (:func:`read_cases_toml`): reference cases and
+    peak-target cases, named as :func:`load_cases` names them."""
     return load_cases(read_cases_toml(path))
 
 

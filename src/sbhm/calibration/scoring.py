@@ -5,7 +5,7 @@ NRMSE and the ISO/TS 18571 rating (docs/calibration.md).
 and samples each channel on its reference grid: the output step is chosen so that the
 samples fall on the reference grid when it is a multiple of the solver step; otherwise
 the channel is interpolated linearly from every step. :func:`compare` scores a model
-without fitting.
+without fitting, :func:`compare_targets` the same for peak-target cases.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import numpy as np
 
 from sbhm.calibration.channels import channel_kind, channel_series
 from sbhm.calibration.reference import ReferenceCase
+from sbhm.calibration.targets import TargetCase, TargetScore, peak_columns, score_targets
 from sbhm.errors import InputError
 from sbhm.model import Model
 from sbhm.simulate import DEFAULT_DT, DEFAULT_SOLVER, METHODS, settle_seconds
@@ -145,18 +146,22 @@ def score_channel(case: str, channel: str, t: np.ndarray, ref: np.ndarray, sim: 
 class CaseRunner:
     """Simulates the cases for a model and samples the channels on the reference grids.
 
-    ``step`` is the solver's fixed step [s] (None for the adaptive solver); ``runs``
-    counts the simulations made."""
+    A :class:`~sbhm.calibration.targets.TargetCase` is run over its window with peaks
+    only (peaks come from every solver step). ``step`` is the solver's fixed step [s]
+    (None for the adaptive solver); ``runs`` counts the simulations made."""
 
-    def __init__(self, cases: Sequence[ReferenceCase], solver: str, dt: float | None, settle: Any) -> None:
+    def __init__(self, cases: Sequence[ReferenceCase | TargetCase], solver: str, dt: float | None, settle: Any) -> None:
         if solver not in METHODS:
             raise InputError(f"solver must be one of {', '.join(METHODS)}, got {solver!r}")
         settle_seconds(settle)
         self.solver, self.settle = solver, settle
         self.step = None if solver == "adaptive" else (DEFAULT_DT[solver] if dt is None else float(dt))
         self.dt = dt
-        self.plans = []
+        self.plans: list[tuple[Any, float, float | None]] = []
         for case in cases:
+            if isinstance(case, TargetCase):  # peaks only, over the case's window
+                self.plans.append((case, case.duration, None))
+                continue
             t = case.time
             if self.step is None:
                 out_dt = float(np.min(np.diff(t))) if t.size > 1 else case.duration
@@ -211,21 +216,56 @@ def compare(
     :func:`sbhm.simulate`.
     """
     case_list = prepare_cases(model, cases, channels)
+    targets = [c.name for c in case_list if isinstance(c, TargetCase)]
+    if targets:
+        raise InputError(f"compare scores histories; case {targets[0]!r} gives peak targets: score it with compare_targets")
     runner = CaseRunner(case_list, solver, dt, settle)
     return score_cases(runner, runner.run(model), case_list, weights)
 
 
-def prepare_cases(model: Model, cases: Any, channels: Sequence[str] | None) -> list[ReferenceCase]:
-    """The cases as a list, restricted to ``channels`` if given; InputError for no case,
-    a non-case, two cases of one name, or a channel the case or the model lacks."""
-    if isinstance(cases, ReferenceCase):
+def compare_targets(
+    model: Model,
+    cases: Sequence[TargetCase] | TargetCase,
+    *,
+    weights: Mapping[str, float] | None = None,
+    solver: Literal["euler", "rk4", "adaptive"] = DEFAULT_SOLVER,
+    dt: float | None = None,
+    settle: Literal["static"] | float = "static",
+) -> tuple[TargetScore, ...]:
+    """How ``model`` meets the peak targets of target cases
+    (:class:`~sbhm.calibration.targets.TargetCase`), without fitting."""
+    case_list = prepare_cases(model, cases, None)
+    refs = [c.name for c in case_list if not isinstance(c, TargetCase)]
+    if refs:
+        raise InputError(f"compare_targets scores peak targets; case {refs[0]!r} is a history: score it with compare")
+    runner = CaseRunner(case_list, solver, dt, settle)
+    return score_targets_of(runner.run(model), case_list, weights)
+
+
+def score_targets_of(results: Sequence[Any], cases: Sequence[Any], weights: Mapping[str, float] | None) -> tuple[TargetScore, ...]:
+    """Target scores of every :class:`TargetCase` among ``cases`` (``results`` in the same order)."""
+    out: list[TargetScore] = []
+    for case, res in zip(cases, results):
+        if isinstance(case, TargetCase):
+            w = {key: channel_weight(weights, case.name, key) for key in case.targets}
+            out.extend(score_targets(case, peak_columns(res), w))
+    return tuple(out)
+
+
+def prepare_cases(model: Model, cases: Any, channels: Sequence[str] | None) -> list[Any]:
+    """The cases (:class:`ReferenceCase` and :class:`~sbhm.calibration.targets.TargetCase`)
+    as a list, the histories restricted to ``channels`` if given; InputError for no case,
+    a non-case, two cases of one name, or a channel or target the case or the model lacks."""
+    if isinstance(cases, (ReferenceCase, TargetCase)):
         cases = [cases]
     case_list = list(cases)
     if not case_list:
         raise InputError("give at least one reference case")
     for c in case_list:
-        if not isinstance(c, ReferenceCase):
-            raise InputError(f"cases must be sbhm ReferenceCase objects (see load_reference), got {type(c).__name__}")
+        if not isinstance(c, (ReferenceCase, TargetCase)):
+            raise InputError(
+                f"cases must be sbhm ReferenceCase or TargetCase objects (see load_reference, load_cases), got {type(c).__name__}"
+            )
     names = [c.name for c in case_list]
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:
@@ -233,9 +273,12 @@ def prepare_cases(model: Model, cases: Any, channels: Sequence[str] | None) -> l
     if isinstance(channels, str):
         channels = [c.strip() for c in channels.split(",") if c.strip()]
     if channels is not None:
-        case_list = [c.select(list(channels)) for c in case_list]
+        case_list = [c.select(list(channels)) if isinstance(c, ReferenceCase) else c for c in case_list]
     for c in case_list:
-        check_channels(model, c)
+        if isinstance(c, TargetCase):
+            c.check(model)
+        else:
+            check_channels(model, c)
     return case_list
 
 
@@ -251,10 +294,13 @@ def channel_weight(weights: Mapping[str, float] | None, case: str, channel: str)
     return w
 
 
-def score_cases(runner: CaseRunner, results: list[Any], cases: list[ReferenceCase], weights: Mapping[str, float] | None) -> tuple[ChannelScore, ...]:
-    """Scores of every case and channel, in case order then channel order."""
+def score_cases(runner: CaseRunner, results: Sequence[Any], cases: Sequence[Any], weights: Mapping[str, float] | None) -> tuple[ChannelScore, ...]:
+    """Scores of every history case and channel, in case order then channel order (target
+    cases: :func:`score_targets_of`)."""
     out = []
     for case, res in zip(cases, results):
+        if isinstance(case, TargetCase):
+            continue
         for ch, ref in case.channels.items():
             sim = runner.sampled(res, case, ch)
             out.append(score_channel(case.name, ch, case.time, ref, sim, channel_weight(weights, case.name, ch), channel_scale(ref)))
@@ -268,7 +314,9 @@ __all__ = [
     "channel_weight",
     "check_channels",
     "compare",
+    "compare_targets",
     "prepare_cases",
     "score_cases",
     "score_channel",
+    "score_targets_of",
 ]
