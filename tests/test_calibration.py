@@ -11,6 +11,11 @@ Stated tolerances:
 * 2 % Gaussian noise (of each channel's peak, seeded): knot forces within 6 % (seen: 0.4 %;
   up to 2.7 % with other seeds), the unseen 7.5 m/s peak lumbar force within 1.5 % (seen:
   0.04 %), final NRMSE between 1 % and 3 % (the noise level).
+
+These fits keep the model's own knots and no roughness penalty (``knots="table",
+smoothing=0``, :data:`TABLE_FIT`): they test that the parametrisation identifies a truth it
+can represent exactly. The default fit (knots placed where the cases reach, a roughness
+penalty, peak terms) is tested on an out-of-family dummy in tests/test_calibration_predict.py.
 """
 
 from __future__ import annotations
@@ -49,6 +54,8 @@ from sbhm.elements import Contact, TabulatedForce, TabulatedStiffness
 from sbhm.library import boileau_rakheja_1998 as br
 
 SOLVER = {"solver": "rk4", "dt": 1e-4}
+#: the model's own knots, unregularised: a truth the parametrisation represents exactly
+TABLE_FIT = {"knots": "table", "smoothing": 0.0}
 WINDOW = 0.15
 FITTED = ("lumbar", "buttock")
 
@@ -90,7 +97,7 @@ def references(truth_runs: dict[float, sbhm.Result]) -> list[ReferenceCase]:
 @pytest.fixture(scope="module")
 def clean_fit(default: sbhm.Model, references: list[ReferenceCase]):  # type: ignore[no-untyped-def]
     seen = []
-    cal = fit(default, references, elements=FITTED, progress=seen.append, **SOLVER)
+    cal = fit(default, references, elements=FITTED, progress=seen.append, **SOLVER, **TABLE_FIT)
     return cal, seen
 
 
@@ -174,7 +181,7 @@ def test_noisy_references_degrade_gracefully(default, truth, truth_runs) -> None
         clean = reference_from_result(run, sbhm.upthrow(v), ["lumbar", "buttock"], name=f"v{v:g}")
         chans = {k: x + 0.02 * np.max(np.abs(x)) * rng.standard_normal(x.size) for k, x in clean.channels.items()}
         noisy.append(ReferenceCase(clean.name, clean.excitation, clean.time, chans))
-    cal = fit(default, noisy, elements=FITTED, **SOLVER)
+    cal = fit(default, noisy, elements=FITTED, **SOLVER, **TABLE_FIT)
     assert cal.success, cal.message
     # the residual is the noise: NRMSE about 2 % of peak / range, not more
     assert all(0.01 < s.nrmse < 0.03 for s in cal.scores)

@@ -76,7 +76,7 @@ PEAK_WEIGHT = 1.0
 #: default tolerance of a relative peak error (targets, validation, cross-validation)
 PEAK_TOLERANCE = 0.02
 #: default weight of the roughness penalty of the tables (project's choice)
-SMOOTHING = 0.0
+SMOOTHING = 1e-4
 
 # --------------------------------------------------------------------------- progress
 
@@ -352,8 +352,8 @@ def fit(
     seed: int = 0,
     tolerance: float = 0.10,
     max_evaluations: int | None = None,
-    ftol: float = 1e-8,
-    xtol: float = 1e-8,
+    ftol: float = 1e-6,
+    xtol: float = 1e-6,
     gtol: float = 1e-8,
     diff_step: float = 1e-4,
     progress: ProgressCallback | None = None,

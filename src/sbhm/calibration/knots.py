@@ -34,7 +34,7 @@ from sbhm.errors import InputError
 from sbhm.model import Model
 
 #: knots placed on each side a case reaches beyond the linear range (project's choice)
-DEFAULT_COUNT = 5
+DEFAULT_COUNT = 8
 #: the new knots run to this many times the reach (project's choice)
 DEFAULT_MARGIN = 1.3
 

@@ -15,9 +15,11 @@ Peak terms (each history channel, weight ``w_ck * peak_weight``; on by default)
     peak (at least two samples). ``t_sim`` is the time of the simulated crest (a local
     extremum of the same sign, at least half as high as the highest) within ``T_ck`` of
     ``t_ref`` and nearest to it: the same crest, not another crest of an oscillating
-    channel such as a neck, whose crests of nearly equal height can trade places. Each time is taken at the vertex of the
-    parabola through the extreme sample and its neighbours (so it varies smoothly with
-    the parameters, not in whole samples). A whole-history cost weighs the peak little (one
+    channel such as a neck, whose crests of nearly equal height can trade places. Each
+    peak value and time is the vertex of the least-squares parabola through the samples
+    within ``0.15 T_ck`` of the extreme sample (:func:`peak_fit`): noise in a measured
+    reference averages out instead of raising its peak, and the time varies smoothly with
+    the parameters, not in whole samples. A whole-history cost weighs the peak little (one
     sample among thousands); these terms make the fitted peaks match.
 Targets (a :class:`~sbhm.calibration.targets.TargetCase`, weight ``w`` by case or ``case/key``)
     ``r = sqrt(w) (simulated - target) / |target|`` for each peak column targeted.
@@ -45,21 +47,38 @@ from sbhm.errors import InputError
 PENALTY = 10.0
 #: share of the peak excursion that starts the peak's rise (its time scale)
 RISE_SHARE = 0.1
+#: half-width of the window of the peak's parabola, as a share of the rise time
+PEAK_WINDOW = 0.15
+
+
+def peak_fit(t: np.ndarray, y: np.ndarray, k: int, half: float) -> tuple[float, float]:
+    """``(value, time)`` of the extreme of ``y`` near sample ``k``: the vertex of the
+    least-squares parabola through the samples within ``half`` [s] of ``t[k]`` (three at
+    least), kept within them; the sample itself where the parabola does not curve the way
+    the extreme does (at the end of a record, on a flat top). Over a window, noise in a
+    measured channel averages out (the largest sample of a noisy record overstates its
+    peak); on a clean record the vertex is the peak between samples, so the time varies
+    smoothly with the parameters, not in whole samples."""
+    lo = int(np.searchsorted(t, t[k] - half, side="left"))
+    hi = int(np.searchsorted(t, t[k] + half, side="right"))
+    lo, hi = min(lo, k - 1), max(hi, k + 2)
+    if lo < 0 or hi > t.size:
+        return float(y[k]), float(t[k])
+    tt, yy = t[lo:hi] - t[k], y[lo:hi]
+    c2, c1, c0 = np.polyfit(tt, yy, 2)
+    sign = 1.0 if y[k] >= np.mean(yy) else -1.0
+    if not sign * c2 < 0:
+        return float(y[k]), float(t[k])
+    tv = min(max(-c1 / (2 * c2), float(tt[0])), float(tt[-1]))
+    return float(c0 + tv * (c1 + c2 * tv)), float(t[k] + tv)
 
 
 def vertex_time(t: np.ndarray, y: np.ndarray, k: int) -> float:
-    """Time [s] of the vertex of the parabola through samples ``k - 1, k, k + 1`` (the
-    extreme sample ``k`` and its neighbours; any spacing), kept within them; ``t[k]`` at
-    either end of the record or on a flat top."""
+    """Time [s] of the vertex of the parabola through samples ``k - 1, k, k + 1`` (any
+    spacing), kept within them; ``t[k]`` at either end of the record or on a flat top."""
     if k <= 0 or k >= t.size - 1:
         return float(t[k])
-    h1, h2 = float(t[k] - t[k - 1]), float(t[k + 1] - t[k])
-    d1, d2 = float(y[k] - y[k - 1]) / h1, float(y[k + 1] - y[k]) / h2
-    if d1 == d2:
-        return float(t[k])
-    # the slope is d1 at the left midpoint and d2 at the right one; linear between: zero at
-    tv = (t[k] - 0.5 * h1) + d1 * 0.5 * (h1 + h2) / (d1 - d2)
-    return float(min(max(tv, t[k - 1]), t[k + 1]))
+    return peak_fit(t, y, k, 0.0)[1]
 
 
 def crest_near(t: np.ndarray, y: np.ndarray, window: tuple[int, int], time: float) -> int:
@@ -90,6 +109,7 @@ class PeakRef:
     time: float
     scale: float
     window: tuple[int, int]
+    half: float
 
 
 def peak_of(t: np.ndarray, ref: np.ndarray) -> PeakRef:
@@ -102,7 +122,9 @@ def peak_of(t: np.ndarray, ref: np.ndarray) -> PeakRef:
     scale = max(float(t[i] - t[min(first, i)]), floor)
     lo = int(np.searchsorted(t, t[i] - scale, side="left"))
     hi = int(np.searchsorted(t, t[i] + scale, side="right"))
-    return PeakRef(sign, i, float(ref[i]), vertex_time(t, ref, i), scale, (min(lo, i), max(hi, i + 1)))
+    half = PEAK_WINDOW * scale
+    value, time = peak_fit(t, ref, i, half)
+    return PeakRef(sign, i, value, time, scale, (min(lo, i), max(hi, i + 1)), half)
 
 
 @dataclass(frozen=True)
@@ -186,9 +208,9 @@ class Objective:
                 pk = b.peak
                 assert pk is not None
                 k = int(np.argmax(pk.sign * sim))
-                value = (float(sim[k]) - pk.value) / abs(pk.value)
+                value = (peak_fit(case.time, sim, k, pk.half)[0] - pk.value) / abs(pk.value)
                 j = crest_near(case.time, pk.sign * sim, pk.window, pk.time)
-                timing = (vertex_time(case.time, sim, j) - pk.time) / pk.scale
+                timing = (peak_fit(case.time, sim, j, pk.half)[1] - pk.time) / pk.scale
                 parts.append(np.array([value, timing]) * b.factor)
         return np.concatenate(parts) if parts else np.zeros(0)
 
@@ -207,4 +229,4 @@ class Objective:
         return out
 
 
-__all__ = ["Block", "Objective", "PENALTY", "PeakRef", "crest_near", "peak_of", "vertex_time"]
+__all__ = ["Block", "Objective", "PENALTY", "PeakRef", "crest_near", "peak_fit", "peak_of", "vertex_time"]

@@ -492,7 +492,8 @@ def check_constraints(model: Model, initial: Model, elements: Sequence[str]) -> 
         lo, hi = linear_block(spring0, name)
         x = np.asarray(spring.deflection)
         span = x[-1] - x[0]
-        a, b = float(x[lo]), float(x[hi])
+        x0 = np.asarray(spring0.deflection)  # the linear range of the start (the fit may add knots)
+        a, b = float(x0[lo]), float(x0[hi])
         r, slope = linearity(spring, a, b)
         _, slope0 = linearity(spring0, a, b)
         out[name] = {

@@ -29,6 +29,15 @@ if TYPE_CHECKING:  # pragma: no cover
     from sbhm.calibration.iso18571 import Rating
 
 
+#: tolerances of the adaptive solver in calibration runs: tighter than :func:`sbhm.simulate`'s
+#: defaults (rtol 1e-6, atol 1e-9), because the fit differentiates the residuals by finite
+#: differences (a relative step of 1e-4), and the adaptive solver's choice of steps changes
+#: with the parameters: at the default tolerances that noise is a visible share of each
+#: difference, stops the optimiser early and leaves a fit of an out-of-family dummy 2-3 times
+#: worse (docs/calibration.md, "The fit")
+ADAPTIVE_TOLERANCES = {"rtol": 1e-9, "atol": 1e-12}
+
+
 def check_channels(model: Model, case: ReferenceCase) -> None:
     """InputError if a channel of ``case`` names a section, element or node ``model`` lacks."""
     sections = [s.name for s in model.sections]
@@ -155,6 +164,8 @@ class CaseRunner:
             raise InputError(f"solver must be one of {', '.join(METHODS)}, got {solver!r}")
         settle_seconds(settle)
         self.solver, self.settle = solver, settle
+        #: the adaptive solver's tolerances in calibration runs (:data:`ADAPTIVE_TOLERANCES`)
+        self.tolerances: dict[str, float] = dict(ADAPTIVE_TOLERANCES) if solver == "adaptive" else {}
         self.step = None if solver == "adaptive" else (DEFAULT_DT[solver] if dt is None else float(dt))
         self.dt = dt
         self.plans: list[tuple[Any, float, float | None]] = []
@@ -189,7 +200,7 @@ class CaseRunner:
             self.runs += 1
             results.append(simulate(
                 model, case.excitation, duration=duration, solver=self.solver, dt=self.dt,  # type: ignore[arg-type]
-                settle=self.settle, output_dt=out_dt,
+                settle=self.settle, output_dt=out_dt, **self.tolerances,
             ))
         return results
 
@@ -308,6 +319,7 @@ def score_cases(runner: CaseRunner, results: Sequence[Any], cases: Sequence[Any]
 
 
 __all__ = [
+    "ADAPTIVE_TOLERANCES",
     "CaseRunner",
     "ChannelScore",
     "channel_scale",
