@@ -10,6 +10,7 @@ start on a terminal, a line per start begun and ended otherwise."""
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Optional, Sequence
 
@@ -30,7 +31,7 @@ from sbhm.cli.output import (
 from sbhm.io import check_output_file
 
 if TYPE_CHECKING:  # pragma: no cover
-    from sbhm.calibration import ChannelScore, FitProgress, ReferenceCase
+    from sbhm.calibration import ChannelScore, FitProgress, ReferenceCase, TargetScore
 
 CASE_HELP = (
     "A reference run and its excitation, [NAME=]REF.csv:EXCITATION[:PARAMS], e.g. ref5.csv:upthrow:peak_velocity=5, "
@@ -138,20 +139,67 @@ def calibrate_command(
         None, "--plot", metavar="FILE.png", help="Reference vs start vs fitted vs Boileau-Rakheja on the seat."
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the calibration report as JSON (Calibration.to_dict())."),
+    validate: list[str] = typer.Option(
+        [], "--validate", metavar="[NAME=]REF.csv:EXCITATION[:PARAMS]",
+        help="A case scored with the fitted model but not fitted, as --case (repeatable); its peak errors and ratings are reported.",
+    ),
+    cross_validate: bool = typer.Option(
+        False, "--cross-validate", help="Leave one case out: refit without each case in turn and report the error predicting it."
+    ),
+    peak_tolerance: float = typer.Option(
+        0.02, "--peak-tolerance", metavar="FRACTION", help="Largest relative peak error [-] of a target, a validated or cross-validated peak."
+    ),
+    peak_weight: float = typer.Option(
+        1.0, "--peak-weight", metavar="W", help="Weight [-] of each channel's peak value and time in the cost (0: whole histories only)."
+    ),
+    knots: str = typer.Option(
+        "auto", "--knots", metavar="auto|table|N",
+        help="Table knots: placed where the cases reach (auto: 8 per side, or N per side), or the model's own (table)."
+    ),
 ) -> None:
     """Fit a model's nonlinear tables to reference force histories (e.g. a MADYMO Hybrid III
-    run) by weighted least squares over all cases and channels; force stays monotonic, the
-    linear range linear, unilateral elements unilateral. Exit code 1 when the fit does not
-    meet --tolerance (the best model found is still written, marked so in its provenance)."""
+    run) or to peak targets (a --cases file) by weighted least squares over all cases and
+    channels; force stays monotonic, the linear range linear, unilateral elements unilateral.
+    --validate and --cross-validate report the error predicting cases not fitted. Exit code 1
+    when the fit does not meet --tolerance (the best model found is still written, marked so
+    in its provenance)."""
     run_calibrate(CalibrateOptions(
         model=model,
         cases=CaseOptions(cases=tuple(case), cases_file=cases_file, channels=channels, units=units, tension_positive=tension_positive),
         out=out, elements=elements, damping=damping, free_linear=free_linear, literature_bounds=literature_bounds,
         starts=starts, seed=seed, tolerance=tolerance, solver=solver, dt=dt, plot=plot, as_json=as_json,
-    ))
+    ), PredictOptions(tuple(validate), cross_validate, peak_tolerance, peak_weight, knots))
 
 
-def run_calibrate(o: CalibrateOptions) -> None:
+@dataclass(frozen=True)
+class PredictOptions:
+    """The options of ``calibrate`` about prediction: cases to validate on (``--validate``),
+    leave one out (``--cross-validate``), the peak tolerance, the peak terms' weight and
+    the knots (:func:`sbhm.calibration.fit`)."""
+
+    validate: tuple[str, ...] = ()
+    cross_validate: bool = False
+    peak_tolerance: float = 0.02
+    peak_weight: float = 1.0
+    knots: str = "auto"
+
+    def fit_arguments(self, o: CaseOptions) -> dict[str, Any]:
+        from sbhm.calibration import load_cases as load
+        from sbhm.errors import InputError
+
+        knots: str | int = self.knots
+        if self.knots not in ("auto", "table"):
+            try:
+                knots = int(self.knots)
+            except ValueError:
+                raise InputError(f"--knots must be auto, table or a whole number >= 1 of knots per side, got {self.knots!r}") from None
+        checks = load(list(self.validate), channels=o.channel_list, units=o.unit_map(),
+                      tension_positive=o.tension_positive) if self.validate else []
+        return {"validate": checks, "cross_validate": self.cross_validate, "peak_tolerance": self.peak_tolerance,
+                "peak_weight": self.peak_weight, "knots": knots}
+
+
+def run_calibrate(o: CalibrateOptions, p: Optional[PredictOptions] = None) -> None:
     import sbhm
     from sbhm.calibration import fit
 
@@ -160,10 +208,11 @@ def run_calibrate(o: CalibrateOptions) -> None:
     if o.plot is not None:
         check_output_file(o.plot, "--plot")
     cases = load_cases(o.cases)
+    extra = (p or PredictOptions()).fit_arguments(o.cases)
     base = sbhm.load_model(o.model)
     announce_compile(o.solver.value)
     with FitDisplay() as display:
-        cal = fit(base, cases, progress=display, out=o.out, **o.fit_arguments())
+        cal = fit(base, cases, progress=display, out=o.out, **o.fit_arguments(), **extra)
     written = [o.out]
     if o.plot is not None:
         linear = sbhm.load_model("boileau-rakheja-1998", seat=True)
@@ -175,7 +224,18 @@ def run_calibrate(o: CalibrateOptions) -> None:
         text.print(("fit succeeded: " if cal.success else "fit did NOT meet the tolerance: ") + cal.message, soft_wrap=True)
         for w in cal.warnings:
             text.print(f"warning: {w}", soft_wrap=True)
-        print_scores(cal.scores)
+        if cal.scores:
+            print_scores(cal.scores)
+        if cal.target_scores:
+            print_targets(cal.target_scores, "fitted peak targets")
+        for check in (cal.validation, cal.cross_validation):
+            if check is not None:
+                title = "NOT FITTED: validation" if check.kind == "validation" else "NOT FITTED: each case predicted by the fit without it"
+                if check.scores:
+                    print_scores(check.scores, title)
+                if check.target_scores:
+                    print_targets(check.target_scores, title)
+                text.print(("" if check.passed else "WARNING: ") + check.message(), soft_wrap=True)
     report_written(written, as_json=o.as_json)
     if not cal.success:
         raise typer.Exit(1)
@@ -230,7 +290,19 @@ def run_compare(o: CompareOptions) -> None:
     report_written(written, as_json=o.as_json)
 
 
-def print_scores(scores: "Sequence[ChannelScore]") -> None:
+def print_targets(scores: "Sequence[TargetScore]", title: str) -> None:
+    """Per case and target: the target, the model's value and the relative error."""
+    from rich.table import Table
+
+    table = Table(show_edge=False, title=f"{title}: target / model (SI units)")
+    for col in ("case", "target", "value", "model", "error"):
+        table.add_column(col, justify="left" if col in ("case", "target") else "right")
+    for sc in scores:
+        table.add_row(sc.case, f"{sc.key}", f"{sc.target:.6g}", f"{sc.simulated:.6g}", f"{sc.error_relative:+.2%}")
+    console().print(table)
+
+
+def print_scores(scores: "Sequence[ChannelScore]", title: str = "peaks") -> None:
     """Per case and channel: reference and model peaks with their times, the peak error,
     the NRMSE and the ISO/TS 18571 rating."""
     from rich.table import Table
@@ -238,7 +310,7 @@ def print_scores(scores: "Sequence[ChannelScore]") -> None:
     def num(x: float) -> str:
         return f"{x:.0f}" if abs(x) >= 100 else f"{x:.3g}"
 
-    table = Table(show_edge=False, title="peaks: reference / model (unit, time in ms); ISO/TS 18571 rating R and grade")
+    table = Table(show_edge=False, title=f"{title}: reference / model (unit, time in ms); ISO/TS 18571 rating R and grade")
     for col in ("case", "channel", "ref", "t", "model", "t", "error", "NRMSE", "R", "grade"):
         table.add_column(col, justify="left" if col in ("case", "channel", "grade") else "right")
     for sc in scores:

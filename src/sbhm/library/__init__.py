@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Callable
 
 from sbhm.errors import InputError
-from sbhm.library import boileau_rakheja_1998, sbhm_default, wan_schimmels_1995
+from sbhm.library import boileau_rakheja_1998, sbhm_default, sbhm_yoganandan_2021, wan_schimmels_1995
 from sbhm.library.attachments import Belt, Roof, with_belt, with_roof
 from sbhm.library.seat import Seat, with_seat
 from sbhm.model import Model
@@ -18,7 +18,13 @@ _LITERATURE: dict[str, Callable[[], Model]] = {
     wan_schimmels_1995.NAME: wan_schimmels_1995.build,
 }
 
-MODEL_NAMES: tuple[str, ...] = tuple(_LITERATURE) + (sbhm_default.NAME,)
+#: SBHM parameter sets (always on their seat): the default tables, and the fit to a human body model
+_SBHM: dict[str, Callable[[Seat | None], Model]] = {
+    sbhm_default.NAME: sbhm_default.build,
+    sbhm_yoganandan_2021.NAME: sbhm_yoganandan_2021.build,
+}
+
+MODEL_NAMES: tuple[str, ...] = tuple(_LITERATURE) + tuple(_SBHM)
 
 
 def load_model(
@@ -34,8 +40,10 @@ def load_model(
     Parameters
     ----------
     name : str or Path
-        ``boileau-rakheja-1998``, ``wan-schimmels-1995``, ``sbhm``, or a path to a model
-        JSON file (as written by :meth:`Model.save`).
+        ``boileau-rakheja-1998``, ``wan-schimmels-1995``, ``sbhm`` (the default tables),
+        ``sbhm-yoganandan-2021`` (buttock and lumbar fitted to a human body model,
+        :mod:`sbhm.library.sbhm_yoganandan_2021`), or a path to a model JSON file (as
+        written by :meth:`Model.save`).
     seat : bool or Seat, optional
         Put a literature model on the seat DOF (``True`` for the project's default
         :class:`Seat`, or a :class:`Seat`). Default: the published form (no seat) for the
@@ -60,10 +68,10 @@ def load_model(
             model = with_seat(model, Seat())
         elif isinstance(seat, Seat):
             model = with_seat(model, seat)
-    elif key == sbhm_default.NAME:
+    elif key in _SBHM:
         if seat is False:
-            raise InputError("seat: the sbhm model always has its seat DOF (k1 is the seat base); drop --no-seat")
-        model = sbhm_default.build(seat if isinstance(seat, Seat) else None)
+            raise InputError(f"seat: the {key} model always has its seat DOF (k1 is the seat base); drop --no-seat")
+        model = _SBHM[key](seat if isinstance(seat, Seat) else None)
     elif key.endswith(".json") or Path(key).is_file():
         model = Model.load(key)
         if seat is True or isinstance(seat, Seat):
