@@ -25,6 +25,7 @@ import numpy as np
 import sbhm
 from sbhm.calibration import TargetCase, fit
 from sbhm.calibration.bounds import least_peak_force
+from sbhm.calibration.parametrisation import table_of, with_table
 from sbhm.elements import TabulatedStiffness
 from sbhm.excitation_spec import parse
 from sbhm.library import sbhm_yoganandan_2021 as anchor
@@ -71,7 +72,7 @@ def comparison() -> list[dict[str, Any]]:
     return rows
 
 
-def bounds() -> list[dict[str, Any]]:
+def bounds() -> list[dict[Any, Any]]:
     """Per pulse: the least lumbar peak [N] any SBHM table set can have, for each travel."""
     mass = lumbar_mass(sbhm.load_model("sbhm"))
     return [{"pulse": f, "target": target, **{d: least_peak_force(e, mass, d, 0.6) for d in TRAVELS}}
@@ -91,9 +92,9 @@ def tables() -> str:
     lines += ["", "<!-- bound -->", "",
               "| pulse | published T12–L1 | " + " | ".join(f"least peak, travel ≤ {d * 1e3:.0f} mm" for d in TRAVELS) + " |",
               "|---|---|" + "---|" * len(TRAVELS)]
-    for r in bounds():
-        cells = [f"{r[d]:,.0f} N ({r[d] / r['target']:.2f}×)".replace(",", " ") for d in TRAVELS]
-        lines.append(f"| {r['pulse'].removesuffix('ms.csv').removeprefix('pulse_')} ms | {r['target']:,.0f} N | ".replace(",", " ")
+    for b in bounds():
+        cells = [f"{b[d]:,.0f} N ({b[d] / b['target']:.2f}×)".replace(",", " ") for d in TRAVELS]
+        lines.append(f"| {b['pulse'].removesuffix('ms.csv').removeprefix('pulse_')} ms | {b['target']:,.0f} N | ".replace(",", " ")
                      + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -109,16 +110,14 @@ def soft_start() -> sbhm.Model:
     """The start of the fit: the default SBHM with its buttock and lumbar tables linear (the
     Boileau–Rakheja stiffness, 0.1 % softer per knot so that the knots are no part of the
     linear range) on ten knots spaced geometrically from the end of the linear range to 0.3 m."""
-    import dataclasses
-
     model = sbhm.load_model("sbhm")
     for name in ("buttock", "lumbar"):
-        el = model.element(name)
-        spring = el.law.spring
-        xs, ks = list(spring.deflection[:-4 + 1]), list(spring.stiffness[:-4 + 1])  # up to delta_L
+        spring = table_of(model, name)
+        assert isinstance(spring, TabulatedStiffness)
+        xs, ks = list(spring.deflection[:-3]), list(spring.stiffness[:-3])  # up to delta_L
         new = list(np.geomspace(xs[-1], 0.3, 11)[1:])
         table = TabulatedStiffness(tuple(xs + new), tuple(ks + [ks[-1] * 0.999 ** (i + 1) for i in range(10)]))
-        model = model.with_element(dataclasses.replace(el, law=dataclasses.replace(el.law, spring=table)))
+        model = with_table(model, name, table)
     return model
 
 
@@ -137,8 +136,9 @@ def main(argv: list[str] | None = None) -> int:
         cal = refit()
         print(cal.message)
         for name in ("buttock", "lumbar"):
-            law = cal.model.element(name).law
-            print(name, {"deflection": law.spring.deflection, "stiffness": law.spring.stiffness, "damping": law.damping})
+            spring = table_of(cal.model, name)
+            print(name, {"deflection": spring.deflection, "stiffness": spring.ordinates,
+                         "damping": getattr(cal.model.element(name).law, "damping")})
         return 0
     text = DOC.read_text()
     new = rewrite(text, tables())
