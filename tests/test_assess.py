@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -54,14 +55,75 @@ def test_assess_needs_series_and_a_fine_enough_sampling() -> None:
 def test_assess_signal_kinds() -> None:
     t = np.arange(0.0, 0.2, 1e-4)
     force = np.where((t > 0.01) & (t < 0.03), 7000.0 * np.sin(np.pi * (t - 0.01) / 0.02), 0.0)
-    a = assess_signal(t, force, "force", filter=False)
-    assert set(a.criteria) == {"lumbar_compression", "neck_tension", "neck_compression"}
+    a = assess_signal(t, force, "force", role="lumbar", filter=False)
+    assert set(a.criteria) == {"lumbar_compression"}
+    assert set(a.channels) == {"lumbar_force"}  # plotted once, as what it is
     assert a.criteria["lumbar_compression"].value == pytest.approx(7000.0, rel=1e-4)
     assert not a.criteria["lumbar_compression"].passed
-    acc = assess_signal(t, force / 100.0, "acceleration")
-    assert set(acc.criteria) == {"dri", "hic15", "hic36"}
+    neck = assess_signal(t, force, "force", role="neck", filter=False)
+    assert set(neck.criteria) == {"neck_tension", "neck_compression"} and set(neck.channels) == {"neck_force"}
+    assert neck.criteria["neck_compression"].value == pytest.approx(7000.0, rel=1e-4)
+    head = assess_signal(t, force / 100.0, "acceleration", role="head")
+    assert set(head.criteria) == {"hic15", "hic36"} and head.dri is None
+    seat = assess_signal(t, force / 100.0, "acceleration", role="seat")
+    assert set(seat.criteria) == {"dri"} and seat.hic15 is None  # VDV needs 1 s: a note says so
+    assert any(n.startswith("iso2631_vdv") for n in seat.notes)
+    chosen = assess_signal(t, force, "force", criteria=["neck_compression"], filter=False)
+    assert set(chosen.criteria) == {"neck_compression"}
+    with pytest.raises(sbhm.InputError, match="role is not known"):
+        assess_signal(t, force, "force")
+    with pytest.raises(sbhm.InputError, match="role of a force channel must be lumbar or neck, got 'head'"):
+        assess_signal(t, force, "force", role="head")
+    with pytest.raises(sbhm.InputError, match="criterion 'hic15' does not judge a force"):
+        assess_signal(t, force, "force", criteria=["hic15"])
     with pytest.raises(sbhm.InputError):
-        assess_signal(t, force, "pressure")  # type: ignore[arg-type]
+        assess_signal(t, force, "pressure", role="lumbar")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "name,kind,role",
+    [
+        ("lumbar", "force", "lumbar"), ("Lumbar Fz", "force", "lumbar"), ("T12-L1", "force", "lumbar"),
+        ("upper neck Fz", "force", "neck"), ("cervical", "force", "neck"), ("head", "acceleration", "head"),
+        ("Seat pan Az", "acceleration", "seat"), ("pelvis", "acceleration", "seat"),
+        ("Fz", "force", None), ("a", "acceleration", None), ("head", "force", None),
+        ("neck_lumbar", "force", None),  # two roles: ambiguous
+        ("headrest", "acceleration", None),  # whole words only
+    ],
+)
+def test_channel_role_from_its_name(name: str, kind: str, role: str | None) -> None:
+    from sbhm.assessment import channel_role
+
+    assert channel_role(name, kind) == role  # type: ignore[arg-type]
+
+
+def test_assess_command_judges_a_channel_by_its_role(tmp_path: Path) -> None:
+    """A lumbar channel is judged by the lumbar limit only; a neck channel by the neck
+    limits; a name without a role needs --criterion (exit 2, one sentence, no file)."""
+    t, f = _pulse(5000.0, 0.02)
+    for header, expected in (("time [s],lumbar [N]", {"lumbar_compression"}),
+                             ("time [s],upper neck Fz [N]", {"neck_tension", "neck_compression"})):
+        path = _csv(tmp_path / "in.csv", header, list(zip(t, f)))
+        out = tmp_path / "o"
+        res = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--json", "--out", str(out)])
+        assert res.exit_code == 0, res.output
+        assert set(json.loads(res.stdout)["criteria"]) == expected
+        assert set(json.loads((out / "criteria.json").read_text())["criteria"]) == expected
+        shutil.rmtree(out)
+    path = _csv(tmp_path / "fz.csv", "time [s],Fz [N]", list(zip(t, f)))
+    out = tmp_path / "o"
+    res = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and "column 'Fz' names no role of a force" in lines[0] and "--criterion" in lines[0]
+    assert not out.exists()
+    chosen = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--criterion", "lumbar_compression", "--json"])
+    assert chosen.exit_code == 0, chosen.output
+    assert json.loads(chosen.stdout)["criteria"]["lumbar_compression"]["value"] == pytest.approx(5000.0, rel=2e-2)
+    wrong = runner.invoke(app, ["assess", "--input", str(path), "--kind", "force", "--criterion", "hic15"])
+    assert wrong.exit_code == 2 and "--criterion: criterion 'hic15' does not judge a force" in wrong.stderr
+    table = runner.invoke(app, ["assess", "--input", str(tmp_path / "in.csv"), "--kind", "force"])
+    assert "note: channel 'upper neck Fz' is judged as a neck force (its name): neck_tension, neck_compression" in table.stdout
 
 
 def test_simulate_assess_json_and_files(tmp_path: Path) -> None:
@@ -98,19 +160,19 @@ def test_assess_command_units_and_sign(tmp_path: Path) -> None:
         return json.loads(res.stdout)["criteria"]
 
     assert value("--unit", "kN")["lumbar_compression"]["value"] == pytest.approx(5000.0, rel=1e-4)
-    flipped = value("--unit", "kN", "--tension-positive")
+    flipped = value("--unit", "kN", "--tension-positive", "--criterion", "neck_tension", "--criterion", "lumbar_compression")
     assert flipped["neck_tension"]["value"] == pytest.approx(5000.0, rel=1e-4)
     assert flipped["lumbar_compression"]["value"] == 0.0
     # a header without a unit: --unit g scales by standard gravity (9.80665 m/s^2, exact)
     bare = _csv(tmp_path / "seat.csv", "time,a", list(zip(t, f_kn)))
-    in_g = runner.invoke(app, ["assess", "--input", str(bare), "--kind", "acceleration", "--unit", "g", "--json"])
-    in_ms2 = runner.invoke(app, ["assess", "--input", str(bare), "--kind", "acceleration", "--json"])
+    in_g = runner.invoke(app, ["assess", "--input", str(bare), "--kind", "acceleration", "--unit", "g", "--criterion", "dri", "--json"])
+    in_ms2 = runner.invoke(app, ["assess", "--input", str(bare), "--kind", "acceleration", "--criterion", "dri", "--json"])
     dri_g = json.loads(in_g.stdout)["criteria"]["dri"]["value"]
     dri_ms2 = json.loads(in_ms2.stdout)["criteria"]["dri"]["value"]
     assert dri_g == pytest.approx(9.80665 * dri_ms2, rel=1e-9)  # DRI is linear in the input
     # the unit in the header (a_g) is read from the file, as --unit g would give it
     suffixed = _csv(tmp_path / "seat_g.csv", "time,a_g", list(zip(t, f_kn)))
-    from_header = runner.invoke(app, ["assess", "--input", str(suffixed), "--kind", "acceleration", "--json"])
+    from_header = runner.invoke(app, ["assess", "--input", str(suffixed), "--kind", "acceleration", "--criterion", "dri", "--json"])
     assert json.loads(from_header.stdout)["criteria"]["dri"]["value"] == pytest.approx(dri_g, rel=1e-12)
 
 
@@ -162,7 +224,7 @@ def test_assess_reads_g_from_the_header_hic_fails(tmp_path: Path) -> None:
     res = runner.invoke(app, ["assess", "--input", str(path), "--kind", "acceleration", "--no-filter", "--json"])
     assert res.exit_code == 0, res.output
     hic = json.loads(res.stdout)["criteria"]["hic15"]
-    expected = assess_signal(t, a_g * sbhm.GRAVITY, "acceleration", filter=False).criteria["hic15"].value
+    expected = assess_signal(t, a_g * sbhm.GRAVITY, "acceleration", role="head", filter=False).criteria["hic15"].value
     assert hic["value"] == pytest.approx(expected, rel=1e-12)
     assert hic["value"] >= 0.015 * (2 * 120 / np.pi) ** 2.5 * (1 - 1e-3)
     assert hic["passed"] is False

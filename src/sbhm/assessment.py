@@ -10,7 +10,9 @@ axial force only in a 1-D model), ``hic15`` and ``hic36`` (head acceleration, ki
 
 from __future__ import annotations
 
+import re
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -168,27 +170,89 @@ def assess(result: Result, *, filter: bool = True) -> Assessment:
 
 Kind = Literal["acceleration", "force"]
 
+#: what a measured channel is, and the criteria that judge it: an acceleration of the head
+#: (HIC) or of the seat (DRI, and VDV for 1 s or more), a force in the lumbar spine or the
+#: (upper) neck. docs/criteria.md, "Which criteria judge a measured channel".
+CHANNEL_ROLES: dict[str, dict[str, tuple[str, ...]]] = {
+    "acceleration": {"head": ("hic15", "hic36"), "seat": ("dri", "iso2631_vdv")},
+    "force": {"lumbar": ("lumbar_compression",), "neck": ("neck_tension", "neck_compression")},
+}
 
-def assess_signal(time: Any, values: Any, kind: Kind, *, filter: bool = True) -> Assessment:
+#: words in a channel's name that give its role (the name split at every character that is
+#: not a letter or a digit, case ignored): ``head [g]``, ``Seat pan Az``, ``lumbar Fz``,
+#: ``T12-L1``, ``upper neck Fz``, ``cervical``.
+ROLE_WORDS: dict[str, frozenset[str]] = {
+    "head": frozenset({"head", "hic"}),
+    "seat": frozenset({"seat", "pan", "cushion", "pelvis", "base", "floor", "cab"}),
+    "lumbar": frozenset({"lumbar", "lumbosacral", "t12", "l1", "l2", "l3", "l4", "l5"}),
+    "neck": frozenset({"neck", "cervical", "c1", "c7", "oc"}),
+}
+
+
+def channel_role(name: str, kind: Kind) -> str | None:
+    """The role of a channel named ``name`` (its roles of ``kind`` whose words the name
+    contains), or None when no role, or more than one, matches."""
+    words = {w for w in re.split(r"[^0-9a-z]+", name.lower()) if w}
+    found = [role for role in CHANNEL_ROLES.get(kind, {}) if words & ROLE_WORDS[role]]
+    return found[0] if len(found) == 1 else None
+
+
+def criteria_for(kind: Kind, *, role: str | None = None, criteria: Sequence[str] | None = None) -> tuple[str, ...]:
+    """The criterion names that judge a channel of ``kind``: those of its ``role``, or the
+    ``criteria`` named (which must belong to ``kind``)."""
+    if kind not in CHANNEL_ROLES:
+        raise InputError(f"kind must be acceleration or force, got {kind!r}")
+    roles = CHANNEL_ROLES[kind]
+    allowed = tuple(c for names in roles.values() for c in names)
+    if criteria:
+        for c in criteria:
+            if c not in allowed:
+                raise InputError(f"criterion {c!r} does not judge a {kind}; choose from {', '.join(allowed)}")
+        return tuple(dict.fromkeys(criteria))
+    if role is None:
+        raise InputError(
+            f"the {kind} channel's role is not known: give role= ({' or '.join(roles)}) or criteria= ({', '.join(allowed)})"
+        )
+    if role not in roles:
+        raise InputError(f"role of a {kind} channel must be {' or '.join(roles)}, got {role!r}")
+    return roles[role]
+
+
+def assess_signal(
+    time: Any, values: Any, kind: Kind, *, role: str | None = None, criteria: Sequence[str] | None = None,
+    filter: bool = True,
+) -> Assessment:
     """The criteria of one measured channel (SI units: m/s^2 upward with gravity excluded,
-    or N compression positive): an acceleration gives ``dri``, ``hic15``, ``hic36`` (and
-    ``iso2631_vdv`` for 1 s or more); a force gives ``lumbar_compression``, ``neck_tension``
-    and ``neck_compression`` (read the ones that match the channel)."""
+    or N compression positive) that apply to what it is.
+
+    ``role`` says what the channel is (:data:`CHANNEL_ROLES`): an acceleration of the
+    ``"head"`` gives ``hic15`` and ``hic36``, of the ``"seat"`` ``dri`` (and
+    ``iso2631_vdv`` for 1 s or more); a force in the ``"lumbar"`` spine gives
+    ``lumbar_compression``, in the ``"neck"`` ``neck_tension`` and ``neck_compression``.
+    ``criteria`` names the criteria instead (any of the kind's). One of the two is needed:
+    a lumbar force is not judged against the neck limits, nor a head acceleration by DRI.
+    :func:`channel_role` infers the role from a column name."""
     from sbhm._checks import series, time_column
 
+    chosen = criteria_for(kind, role=role, criteria=criteria)
     v = series("signal", values, min_samples=3)
     t = time_column(time, v.size, "signal")
-    criteria: dict[str, Criterion] = {}
+    out: dict[str, Criterion] = {}
     channels: dict[str, Channel] = {}
     notes: list[str] = []
     d = h15 = h36 = None
+    wants = CHANNEL_ROLES[kind]
+    needs = {r for r, names in wants.items() if set(names) & set(chosen)}
     if kind == "acceleration":
-        d, h15, h36 = _acceleration_criteria(t, v, v, filter, criteria, channels, notes, simulated=False)
-    elif kind == "force":
-        _force_criteria(t, v, v, filter, criteria, channels)
+        d, h15, h36 = _acceleration_criteria(t, v if "seat" in needs else None, v if "head" in needs else None, filter, out,
+                                             channels, notes, simulated=False)
+        if "iso2631_vdv" not in chosen:
+            notes = [n for n in notes if not n.startswith("iso2631_vdv")]
     else:
-        raise InputError(f"kind must be acceleration or force, got {kind!r}")
-    return Assessment(criteria, channels, d, h15, h36, tuple(notes))
+        _force_criteria(t, v if "lumbar" in needs else None, v if "neck" in needs else None, filter, out, channels)
+    kept = {n: c for n, c in out.items() if n in chosen}
+    return Assessment(kept, channels, d if "dri" in chosen else None, h15 if "hic15" in chosen else None,
+                      h36 if "hic36" in chosen else None, tuple(notes))
 
 
-__all__ = ["Assessment", "Channel", "assess", "assess_signal"]
+__all__ = ["CHANNEL_ROLES", "ROLE_WORDS", "Assessment", "Channel", "assess", "assess_signal", "channel_role", "criteria_for"]

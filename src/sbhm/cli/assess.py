@@ -38,6 +38,12 @@ def assess_command(
         help="The channel's unit when its header has none: m/s2 (default) or g for an acceleration; N (default), kN or lbf "
         "for a force. A header unit, e.g. head [g], is read from the file; a --unit that contradicts it is an error.",
     ),
+    criterion: Optional[list[str]] = typer.Option(
+        None, "--criterion", metavar="NAME",
+        help="A criterion to apply (repeatable): dri, iso2631_vdv, hic15, hic36 for an acceleration; lumbar_compression, "
+        "neck_tension, neck_compression for a force. Default: those of the channel's role, read from its name "
+        "(head, seat; lumbar, neck: docs/criteria.md); a name with no known role needs --criterion.",
+    ),
     tension_positive: bool = typer.Option(
         False, "--tension-positive", help="The force channel is tension positive (SAE J211 style): convert it."
     ),
@@ -47,24 +53,35 @@ def assess_command(
         False, "--json", help='Print {"criteria": {...}} as JSON (notes, such as a unit assumed, go to stderr).'
     ),
 ) -> None:
-    """Judge a measured channel against the injury criteria: DRI, HIC15/HIC36 and ISO 2631-1
-    VDV for an acceleration; lumbar compression and upper-neck tension/compression for a force."""
+    """Judge a measured channel against the injury criteria of what it is: HIC15/HIC36 for a head
+    acceleration, DRI (and ISO 2631-1 VDV) for a seat acceleration, lumbar compression for a lumbar
+    force, upper-neck tension/compression for a neck force."""
     run(AssessOptions(
-        input_file=input_file, kind=kind, column=column, unit=unit, tension_positive=tension_positive,
+        input_file=input_file, kind=kind, column=column, unit=unit, criteria=tuple(criterion or ()),
+        tension_positive=tension_positive,
         no_filter=no_filter, out=out, as_json=as_json,
     ))
 
 
 def run(o: AssessOptions) -> None:
     """Read the channel in SI, judge it, write and print."""
-    from sbhm.assessment import assess_signal
+    from sbhm.assessment import CHANNEL_ROLES, assess_signal, channel_role
+    from sbhm.errors import InputError
     from sbhm.io import read_csv
 
     o.check()
     check_folder("--out", o.out)
     table = read_csv(o.input_file, o.kind.value, columns=o.column, units=o.unit, single=True, min_rows=3, units_from="--unit")
-    values = table.signal.values * (-1.0 if o.tension_positive else 1.0)
-    assessment = assess_signal(table.time, values, o.kind.value, filter=not o.no_filter)
+    signal = table.signal
+    values = signal.values * (-1.0 if o.tension_positive else 1.0)
+    role = None if o.criteria else channel_role(signal.name, o.kind.value)
+    if not o.criteria and role is None:
+        roles = CHANNEL_ROLES[o.kind.value]
+        raise InputError(
+            f"column {signal.name!r} names no role of a {o.kind.value} ({', '.join(roles)}: docs/criteria.md); "
+            f"rename it or choose with --criterion ({', '.join(c for names in roles.values() for c in names)})"
+        )
+    assessment = assess_signal(table.time, values, o.kind.value, role=role, criteria=o.criteria or None, filter=not o.no_filter)
     notes = table.notes()  # the units assumed for columns without one
     written = write_folder("--out", o.out, {
         "criteria.json": json_writer(assessment.to_dict()),
@@ -74,6 +91,8 @@ def run(o: AssessOptions) -> None:
         print_json(assessment.to_dict())
         print_notes(notes, stderr=True)
     else:
+        if role is not None:  # the table shows which criteria; say why
+            notes = (*notes, f"channel {signal.name!r} is judged as a {role} {o.kind.value} (its name): {', '.join(assessment.criteria)}")
         print_criteria(assessment, notes)
     report_written(written, as_json=o.as_json)
 

@@ -222,6 +222,7 @@ class AssessOptions:
     kind: ChannelKind
     column: Optional[str] = None
     unit: Optional[str] = None
+    criteria: tuple[str, ...] = ()
     tension_positive: bool = False
     no_filter: bool = False
     out: Optional[Path] = None
@@ -231,6 +232,13 @@ class AssessOptions:
         """Refuse flags that do not go together."""
         if self.tension_positive and self.kind is not ChannelKind.force:
             raise InputError("--tension-positive applies only to --kind force")
+        if self.criteria:
+            from sbhm.assessment import criteria_for
+
+            try:
+                criteria_for(self.kind.value, criteria=self.criteria)
+            except InputError as exc:
+                raise InputError(f"--criterion: {exc}") from None
 
 
 # --------------------------------------------------------------------------- calibration
