@@ -62,7 +62,8 @@ BUILT_IN = [
     for name in _LITERATURE
     for seat, headroom, belt in itertools.product((None, True), (None, 0.05), (False, True))
 ] + [
-    ("sbhm", seat, headroom, belt)
+    (name, seat, headroom, belt)
+    for name in ("sbhm", "sbhm-yoganandan-2021")
     for seat, headroom, belt in itertools.product((None, sbhm.Seat(15.0, 8.0e5, 1_500.0)), (None, 0.0), (False, True))
 ]
 
