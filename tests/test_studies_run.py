@@ -15,7 +15,6 @@ import sbhm
 from sbhm.library import with_belt, with_roof
 from sbhm.studies.commands import app
 from sbhm.studies.population import occupant_limits
-from sbhm.studies.probes import with_probes
 from sbhm.studies.runner import run_study
 from sbhm.studies.spec import read_study_file
 
@@ -137,15 +136,6 @@ def test_study_criteria_are_those_of_assess_without_the_filter(every_axis: tuple
         assert row[f"criteria.{name}.value"] == pytest.approx(crit[name].value, rel=1e-9)
 
 
-def test_probes_change_no_number_of_the_run() -> None:
-    for solver in ("euler", "rk4"):
-        model = sbhm.load_model("wan-schimmels-1995", seat=True, headroom=0.03)
-        probed = with_probes(model, [e.name for e in model.elements])
-        a = sbhm.simulate_batch(model, sbhm.upthrow(9.0), duration=DURATION, solver=solver)
-        b = sbhm.simulate_batch(probed, sbhm.upthrow(9.0), duration=DURATION, solver=solver)
-        pd.testing.assert_frame_equal(a, b[a.columns], check_exact=True)
-
-
 ADAPTIVE = """\
 [study]
 name = "adaptive"
@@ -168,7 +158,7 @@ duration = 0.01
 """
 
 
-def test_the_adaptive_solver_runs_one_by_one_and_equals_simulate(tmp_path: Path) -> None:
+def test_an_adaptive_study_equals_simulate(tmp_path: Path) -> None:
     path = tmp_path / "study.toml"
     path.write_text(ADAPTIVE)
     frame = sbhm.load_study(run_study(read_study_file(path), tmp_path / "out").root)
@@ -191,6 +181,59 @@ def test_the_adaptive_solver_runs_one_by_one_and_equals_simulate(tmp_path: Path)
             # agree to the solver's accuracy (0.05 % seen here), not bit for bit
             assert row[f"{name}.max_compression_m"] == pytest.approx(max(0.0, d.max()), rel=1e-3, abs=1e-9), (r, name)
             assert row[f"{name}.max_extension_m"] == pytest.approx(max(0.0, -d.min()), rel=1e-3, abs=1e-9), (r, name)
+
+
+CLASH = """\
+[study]
+name = "clash"
+duration = 0.1
+
+[model]
+file = "clash.json"
+
+[excitation]
+kind = "upthrow"
+peak_velocity = [6.0, 9.0]
+
+[parameters]
+"elements.cervical.law.damping" = [300.0, 500.0]
+"""
+
+
+def test_element_and_deflection_columns_come_from_the_batch_bit_for_bit(tmp_path: Path) -> None:
+    """An adaptive study (damping variants over excitations) gives exactly the peaks,
+    element peaks and deflection ranges of single ``sbhm.simulate`` runs, also for an
+    element named like a section of other elements (``elements.<name>.<field>``)."""
+    import json
+
+    base = sbhm.load_model("wan-schimmels-1995")
+    # the spine element renamed "lumbar": the section lumbar (lower_torso + lumbar) now
+    # shares its name with an element that is not all of it
+    elements = tuple(dataclasses.replace(e, name="lumbar") if e.name == "spine" else e for e in base.elements)
+    sections = tuple(sbhm.Section(s.name, tuple("lumbar" if x == "spine" else x for x in s.elements)) for s in base.sections)
+    model = base.replace(name="clash", elements=elements, sections=sections)
+    (tmp_path / "clash.json").write_text(json.dumps(model.to_dict()))
+    (tmp_path / "study.toml").write_text(CLASH)
+    frame = sbhm.load_study(run_study(read_study_file(tmp_path / "study.toml"), tmp_path / "out").root)
+    assert len(frame) == 4 and (frame["status"] == "ok").all()
+    assert "spine.max_compression_N" not in frame.columns and "elements.lumbar.max_compression_N" in frame.columns
+    for r in range(4):
+        row = frame.loc[r]
+        e = model.element("cervical")
+        mr = model.with_element(dataclasses.replace(e, law=dataclasses.replace(e.law, damping=float(row["elements.cervical.law.damping"]))))
+        res = sbhm.simulate(mr, sbhm.upthrow(float(row["excitation.peak_velocity"])), duration=DURATION, output_dt=None)
+        for name, peak in res.peaks().items():
+            for f in FIELDS:
+                assert row[f"{name}.{f}"] == getattr(peak, f), (r, name, f)
+        own = {x.name: x.elements for x in model.sections}
+        for name, peak in res.peaks("elements").items():
+            prefix = f"elements.{name}" if name in own and own[name] != (name,) else name
+            for f in FIELDS:
+                assert row[f"{prefix}.{f}"] == getattr(peak, f), (r, name, f)
+        for name, rng in res.deflection_ranges().items():
+            assert row[f"{name}.max_compression_m"] == rng.max_compression_m, (r, name)
+            assert row[f"{name}.max_extension_m"] == rng.max_extension_m, (r, name)
+        assert row["criteria.lumbar_compression.value"] == res.peaks()["lumbar"].max_compression_N
 
 
 def test_a_diverging_run_gets_its_sentence_and_the_study_goes_on(tmp_path: Path) -> None:

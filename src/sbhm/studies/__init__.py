@@ -4,7 +4,6 @@
 * :mod:`sbhm.studies.paths` — model-parameter paths (``elements.<name>.law.damping``).
 * :mod:`sbhm.studies.population` — occupant scaling, presets and the limits that follow.
 * :mod:`sbhm.studies.plan` — the run list with stable integer ids (grid, lhs, sobol).
-* :mod:`sbhm.studies.probes` — element peaks and deflection ranges from section peaks.
 * :mod:`sbhm.studies.runner` — chunks through the batch kernel, local or on Dask.
 * :mod:`sbhm.studies.store` — the study folder: manifest, atomic chunks, results.
 * :mod:`sbhm.studies.summary` — pass rates, worst cases, tornado, Sobol indices.

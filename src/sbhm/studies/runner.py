@@ -9,9 +9,11 @@ parameters of the roof and belt elements.
 Runs that share everything but numbers the kernel takes per run (damping, linear
 stiffness, masses, gaps, absorber fields: :func:`sbhm.model_variants`) are one batch
 of variants, so a study builds one :class:`~sbhm.Model` per occupant and structural
-value, not per run. :func:`run_kernel` is the one place that calls the kernel. A run
-that diverges (or whose step is above its stability bound) does not stop the study:
-its row gets ``status`` = the sentence of the error and NaN peaks.
+value, not per run. :func:`run_kernel` is the one place that calls the kernel,
+:func:`sbhm.simulate_batch`, for every solver; it takes section peaks, element peaks and
+deflection ranges from the batch's own columns. A run that diverges (or whose step is
+above its stability bound) does not stop the study: its row gets ``status`` = the
+sentence of the error and NaN peaks.
 """
 
 from __future__ import annotations
@@ -32,21 +34,22 @@ from sbhm.batch import simulate_batch
 from sbhm.errors import DivergenceError, InputError
 from sbhm.excitation import Excitation
 from sbhm.library import Seat
-from sbhm.model import Model
-from sbhm.simulate import simulate
+from sbhm.model import Model, Roles, Section
 from sbhm.studies import paths as P
-from sbhm.studies import probes
 from sbhm.studies.plan import Plan, make_plan
 from sbhm.studies.population import occupant_limits, scale_occupant
 from sbhm.studies.spec import PEAK_CRITERIA, SeatTable, Study, attach, base_model, belt_of, excitation_from_table, roof_of
 from sbhm.studies.store import StudyStore, create_or_resume
 from sbhm.variants import model_variants
 
-#: the solvers :func:`sbhm.simulate_batch` takes; a study with another solver runs its
-#: runs one by one through :func:`sbhm.simulate` (add "adaptive" when the batch kernel
-#: takes it). Element peaks and deflection ranges come from :mod:`sbhm.studies.probes`
-#: until the batch kernel reports them (then drop the probes in :func:`run_kernel`).
-BATCH_SOLVERS = ("euler", "rk4")
+#: the solvers a study runs through :func:`sbhm.simulate_batch`: all of them
+BATCH_SOLVERS = ("adaptive", "euler", "rk4")
+#: the fields of :class:`sbhm.Peak`, as :func:`sbhm.simulate_batch` names its columns
+PEAK_FIELDS = ("initial_N", "max_compression_N", "t_max_compression_s", "max_tension_N", "t_max_tension_s")
+#: the deflection-range columns of every element [m]
+RANGE_FIELDS = ("max_compression_m", "max_extension_m")
+#: what a section renamed for the kernel is called there (see :func:`kernel_names`)
+_SECTION_ALIAS = "__section__."
 SCHEDULERS = ("local", "dask")
 
 Progress = Callable[[int, int], None]
@@ -142,70 +145,94 @@ def _sentence(exc: Exception) -> str:
     return text
 
 
+def output_columns(
+    model: Model, sections: Sequence[str], elements: Sequence[str], alias: Mapping[str, str] | None = None
+) -> dict[str, str]:
+    """The peak columns of a study of ``model`` that keeps ``sections`` and ``elements``,
+    in order, each with the :func:`sbhm.simulate_batch` column it is taken from.
+
+    Sections give ``<section>.<field>`` (:data:`PEAK_FIELDS`); elements
+    ``<element>.<field>`` (an element that is the whole of a section of its own name
+    shares that section's columns; an element named like a section of other elements is
+    ``elements.<element>.<field>``), then ``<element>.max_compression_m`` and
+    ``<element>.max_extension_m`` [m] (:data:`RANGE_FIELDS`). ``alias`` gives the
+    kernel's name of a renamed section (:func:`kernel_names`).
+    """
+    alias = alias or {}
+    own = {s.name: s.elements for s in model.sections}
+    names = {f"{s}.{f}": f"{alias.get(s, s)}.{f}" for s in sections for f in PEAK_FIELDS}
+    for e in elements:
+        if own.get(e) == (e,):
+            continue  # the section of this element alone: its columns are the element's
+        prefix = e if e not in own else f"elements.{e}"
+        names.update({f"{prefix}.{f}": f"{e}.{f}" for f in PEAK_FIELDS})
+    names.update({f"{e}.{f}": f"{e}.{f}" for e in elements for f in RANGE_FIELDS})
+    return names
+
+
+def kernel_names(model: Model) -> tuple[Model, dict[str, str]]:
+    """``model`` as the kernel gets it, and the kernel's name of each section renamed.
+
+    :func:`sbhm.simulate_batch` leaves out the peaks of an element named like a section
+    (the same cut in the built-in models). Where such a section is not that element
+    alone, the section is renamed for the kernel (``__section__.<name>``; a name only,
+    no number changes) so that the batch reports both; :func:`output_columns` names
+    them back (the section ``<name>``, the element ``elements.<name>``)."""
+    elements = {e.name for e in model.elements}
+    alias = {s.name: _SECTION_ALIAS + s.name for s in model.sections if s.name in elements and s.elements != (s.name,)}
+    if not alias:
+        return model, {}
+    sections = tuple(Section(alias.get(s.name, s.name), s.elements) for s in model.sections)
+    roles = {k: alias.get(v, v) for k, v in model.roles.to_dict().items()}
+    return model.replace(sections=sections, roles=Roles(**roles)), alias
+
+
 def run_kernel(
     ctx: RunContext, model: Model, variant_columns: Mapping[str, np.ndarray], excitations: Sequence[Excitation],
     threads: int | None,
 ) -> tuple[dict[str, np.ndarray], dict[int, str]]:
-    """Section peaks (``<section>.<field>``, with the element and deflection sections of
-    :mod:`sbhm.studies.probes`) of the runs of one model, and the error of each failed run.
+    """The peak columns (:func:`output_columns`, with study names) of the runs of one
+    model, and the error of each failed run (by position in ``excitations``).
 
-    The one place where a study calls the simulation kernel."""
+    The one place where a study calls the simulation kernel: :func:`sbhm.simulate_batch`
+    for every solver, with ``on_divergence="record"``, so a run that diverges gets its
+    sentence and the others go on. An :class:`~sbhm.errors.InputError` of the batch as a
+    whole (a run's step above its stability bound, a run with no static equilibrium)
+    names only the first such run: then the runs are split in halves until each failing
+    run is found (the other runs' numbers do not depend on the split)."""
     s = ctx.study.table.study
     n = len(excitations)
     out: dict[str, np.ndarray] = {}
     failed: dict[int, str] = {}
-
-    def put(name: str, idx: np.ndarray | int, values: Any) -> None:
-        if name not in out:
-            out[name] = np.full(n, np.nan)
-        out[name][idx] = values
-
-    if s.solver in BATCH_SOLVERS:
-        probed = probes.with_probes(model, ctx.elements) if ctx.elements else model
-
-        def solve(idx: np.ndarray) -> None:
-            runs = model_variants(probed, {k: v[idx] for k, v in variant_columns.items()}) if variant_columns else probed
-            try:
-                frame = simulate_batch(runs, [excitations[i] for i in idx], duration=s.duration, solver=s.solver,  # type: ignore[arg-type]
-                                       dt=s.dt, settle=s.settle, workers=threads)
-            except (DivergenceError, InputError) as exc:  # find the runs that fail by halving
-                if idx.size == 1:
-                    failed[int(idx[0])] = _sentence(exc)
-                    return
-                solve(idx[: idx.size // 2])
-                solve(idx[idx.size // 2 :])
-                return
-            if "status" in frame.columns:  # a batch kernel that reports failed runs itself
-                for i, message in zip(idx, frame.pop("status")):
-                    if message != "ok":
-                        failed[int(i)] = _sentence(RuntimeError(message))
-            values = frame.to_numpy(dtype=float)
-            for j, name in enumerate(frame.columns):
-                put(name, idx, values[:, j])
-
-        if n:
-            solve(np.arange(n))
+    if n == 0:
         return out, failed
+    kernel_model, alias = kernel_names(model)
+    source = output_columns(ctx.full_model, ctx.sections, ctx.elements, alias)
+    same_excitation = all(e is excitations[0] for e in excitations)
 
-    variants = model_variants(model, dict(variant_columns)) if variant_columns else None
-    for j in range(n):
-        mj = variants.model_at(j) if variants is not None else model
-        kw: dict[str, Any] = dict(duration=s.duration, solver=s.solver, dt=s.dt, settle=s.settle, output_dt=None)
+    def solve(idx: np.ndarray) -> None:
+        runs = model_variants(kernel_model, {k: v[idx] for k, v in variant_columns.items()}) if variant_columns else kernel_model
+        # one excitation for every run is broadcast by the batch (packed once, the same numbers)
+        exc = excitations[0] if same_excitation and variant_columns else [excitations[i] for i in idx]
         try:
-            res = simulate(mj, excitations[j], **kw)
-            deflection = simulate(probes.with_probes(mj, ctx.elements), excitations[j], **kw) if ctx.elements else None
-        except (DivergenceError, InputError) as exc:
-            failed[j] = _sentence(exc)
-            continue
-        for kind, prefix in (("sections", ""), ("elements", probes.ELEMENT)):
-            for name, peak in res.peaks(kind).items():  # type: ignore[arg-type]
-                for f in probes.PEAK_FIELDS:
-                    put(f"{prefix}{name}.{f}", j, getattr(peak, f))
-        if deflection is not None:
-            for name, peak in deflection.peaks().items():
-                if name.startswith(probes.DEFLECTION):
-                    for f in probes.PEAK_FIELDS:
-                        put(f"{name}.{f}", j, getattr(peak, f))
+            frame = simulate_batch(runs, exc, duration=s.duration, solver=s.solver, dt=s.dt,  # type: ignore[arg-type]
+                                   settle=s.settle, workers=threads, on_divergence="record")
+        except (DivergenceError, InputError) as exc_:
+            if idx.size == 1:
+                failed[int(idx[0])] = _sentence(exc_)
+                return
+            solve(idx[: idx.size // 2])
+            solve(idx[idx.size // 2 :])
+            return
+        for i, message in zip(idx, frame["status"]):
+            if message != "ok":
+                failed[int(i)] = _sentence(RuntimeError(message))
+        for name, col in source.items():
+            if name not in out:
+                out[name] = np.full(n, np.nan)
+            out[name][idx] = frame[col].to_numpy(dtype=float)
+
+    solve(np.arange(n))
     return out, failed
 
 
@@ -262,7 +289,7 @@ def _frame(ctx: RunContext, cols: dict[str, np.ndarray], status: np.ndarray, pea
     for axis in study.axes:
         data[axis.name] = cols[axis.name]
     data["status"] = status.astype(str) if status.size else np.array([], dtype=object)
-    outputs = probes.output_columns(peaks, ctx.full_model, ctx.sections, ctx.elements)
+    outputs = {name: peaks[name] for name in output_columns(ctx.full_model, ctx.sections, ctx.elements)}
     data.update(outputs)
     labels = cols.get("occupant")
     limits = {label: occupant_limits(study.occupants[label]) for label in study.occupants} if labels is not None else {}
@@ -420,4 +447,7 @@ def time_per_run(ctx: RunContext, runs: int = 4, threads: int | None = None) -> 
     return (time.perf_counter() - t0) / k
 
 
-__all__ = ["BATCH_SOLVERS", "RunContext", "build_model", "compute_chunk", "prepare", "run_kernel", "run_study", "time_per_run"]
+__all__ = [
+    "BATCH_SOLVERS", "PEAK_FIELDS", "RANGE_FIELDS", "RunContext", "build_model", "compute_chunk", "kernel_names",
+    "output_columns", "prepare", "run_kernel", "run_study", "time_per_run",
+]
