@@ -16,21 +16,52 @@ from pathlib import Path
 from typing import Any, Optional, TypeVar
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
 from sbhm.errors import InputError
 
 EXIT_INPUT = 2
 
+
+T = TypeVar("T")
+
+
+def _readable(params: list[Any]) -> list[Any]:
+    """``params`` with readable help: each value named by its metavar (FILE, DIR, N,
+    tcp://HOST:PORT) and a flag with no value at all. typer >= 0.2x otherwise prints a
+    type in angle brackets (``<path>``, ``<bool>``) where a parameter has no metavar,
+    and beside an argument's metavar."""
+    for p in params:
+        if getattr(p, "is_flag", False) and p.metavar is None:
+            p.metavar = ""  # a flag takes no value: nothing to show
+        if p.param_type_name == "argument" and p.metavar and hasattr(p, "display_type_rich"):
+            setattr(p, "display_type_rich", lambda ctx: None)  # the metavar is its name already
+    return params
+
+
+class _Command(TyperCommand):
+    """A study subcommand with :func:`_readable` help."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _readable(super().get_params(ctx))
+
+
+class _Group(TyperGroup):
+    """The ``sbhm study`` group with :func:`_readable` help."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _readable(super().get_params(ctx))
+
+
 app = typer.Typer(
     name="study",
+    cls=_Group,
     help="Design studies: sweeps over occupants, excitations and model parameters (a TOML study file).",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
-
-T = TypeVar("T")
 
 
 class Scheduler(str, Enum):
@@ -74,9 +105,9 @@ def _force(v: float | None) -> str:
 # --------------------------------------------------------------------------- check
 
 
-@app.command()
+@app.command(cls=_Command)
 def check(
-    file: Path = typer.Argument(..., help="Study file (TOML)."),
+    file: Path = typer.Argument(..., metavar="FILE", help="Study file (TOML)."),
     estimate: bool = typer.Option(True, "--estimate/--no-estimate", help="Time a few runs to estimate the study's time."),
     as_json: bool = typer.Option(False, "--json", help="Print the plan as JSON."),
 ) -> None:
@@ -168,14 +199,16 @@ class _Bar:
             self.progress.stop()
 
 
-@app.command()
+@app.command(cls=_Command)
 def run(
-    file: Path = typer.Argument(..., help="Study file (TOML)."),
-    out: Path = typer.Option(..., "--out", help="Study folder: created, or resumed when it holds this study."),
-    scheduler: Scheduler = typer.Option(Scheduler.local, "--scheduler", help="local: all cores here; dask: a Dask cluster."),
-    address: Optional[str] = typer.Option(None, "--address", help="Dask scheduler tcp://HOST:PORT (default: a LocalCluster)."),
-    workers: Optional[int] = typer.Option(None, "--workers", help="local: threads; dask LocalCluster: worker processes."),
-    chunk: Optional[int] = typer.Option(None, "--chunk", help="Runs per chunk (written atomically; the unit of resume)."),
+    file: Path = typer.Argument(..., metavar="FILE", help="Study file (TOML)."),
+    out: Path = typer.Option(..., "--out", metavar="DIR", help="Study folder: created, or resumed when it holds this study."),
+    scheduler: Scheduler = typer.Option(Scheduler.local, "--scheduler", metavar="local|dask", help="local: all cores here; dask: a Dask cluster."),
+    address: Optional[str] = typer.Option(
+        None, "--address", metavar="tcp://HOST:PORT", help="Dask scheduler tcp://HOST:PORT (default: a LocalCluster)."
+    ),
+    workers: Optional[int] = typer.Option(None, "--workers", metavar="N", help="local: threads; dask LocalCluster: worker processes."),
+    chunk: Optional[int] = typer.Option(None, "--chunk", metavar="N", help="Runs per chunk (written atomically; the unit of resume)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
@@ -205,9 +238,9 @@ def run(
 # --------------------------------------------------------------------------- status
 
 
-@app.command()
+@app.command(cls=_Command)
 def status(
-    folder: Path = typer.Argument(..., help="Study folder."),
+    folder: Path = typer.Argument(..., metavar="DIR", help="Study folder."),
     as_json: bool = typer.Option(False, "--json", help="Print the status as JSON."),
 ) -> None:
     """How far a study folder is: runs and chunks done, failures so far."""
@@ -237,11 +270,13 @@ def status(
 # --------------------------------------------------------------------------- summary
 
 
-@app.command()
+@app.command(cls=_Command)
 def summary(
-    folder: Path = typer.Argument(..., help="Study folder of a finished study."),
-    metric: Optional[str] = typer.Option(None, "--metric", help="Result column for the sensitivities (default: the first criterion)."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Folder for the figures (tornado.png or sobol.png)."),
+    folder: Path = typer.Argument(..., metavar="DIR", help="Study folder of a finished study."),
+    metric: Optional[str] = typer.Option(
+        None, "--metric", metavar="COLUMN", help="Result column for the sensitivities (default: the first criterion)."
+    ),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="DIR", help="Folder for the figures (tornado.png or sobol.png)."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
     """Runs, failures, pass rate and worst run per criterion, per occupant, sensitivities."""
