@@ -1,17 +1,20 @@
 """Study measurements (plain script): the study path against simulate_batch, a large
 study's throughput and memory, and Dask against local.
 
-    PYTHONPATH=src python benchmarks/study.py [--runs N] [--large N] [--duration S] [--solver euler|rk4]
+    PYTHONPATH=src python benchmarks/study.py [--runs N] [--large N] [--duration S] [--solver adaptive|euler|rk4]
 
 * overhead: the same N runs (SBHM, 0.5 s window, upthrow 7.5 m/s, seat-base damping
   varied) through ``simulate_batch`` on ``model_variants`` directly, and through the
   study's chunk function (:func:`sbhm.studies.runner.compute_chunk`) with section peaks
   only (``outputs.elements = false``) and with element peaks and deflection ranges
-  (the default; interim probe elements, docs/studies.md); best of 5, ms per run.
+  (the default; the batch's own columns, docs/studies.md); ``--rounds`` interleaved
+  rounds (the order of the cases reversed every other round), best and median, ms per
+  run, wall time and CPU time of the process.
 * large: ``sbhm study run`` of a grid of ``--large`` runs (occupants x velocities x
   dampings) in a fresh process, at two sizes (``--large`` and a quarter of it): wall
-  time, runs/s and the peak resident set of the process (so it includes Python, numpy,
-  numba and the loaded kernel).
+  time of the study, runs/s, the peak resident set of the process (so it includes
+  Python, numpy, numba and the loaded kernel) and the CPU time of the whole process
+  (all threads; less sensitive to other load on the machine than the wall time).
 * dask: the same study of ``--runs`` runs locally and on a ``LocalCluster`` of 2
   worker processes (1 thread each), in fresh processes: wall time of the run itself and
   of the whole command (cluster start included).
@@ -22,12 +25,14 @@ Nothing here is a test; the figures go into the README by hand, with the machine
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 STUDY = """\
@@ -57,7 +62,8 @@ study = read_study_file(args["file"])
 t = time.perf_counter()
 store = run_study(study, args["out"], scheduler=args["scheduler"], workers=args.get("workers"), chunk=args.get("chunk"))
 wall = time.perf_counter() - t
-print(json.dumps({"wall": wall, "runs": store.runs, "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+use = resource.getrusage(resource.RUSAGE_SELF)
+print(json.dumps({"wall": wall, "runs": store.runs, "rss_mib": use.ru_maxrss / 1024, "cpu": use.ru_utime + use.ru_stime}))
 """
 
 
@@ -82,7 +88,9 @@ def _fresh(args: dict) -> dict:  # type: ignore[type-arg]
     return out
 
 
-def overhead(runs: int, duration: float, solver: str, folder: Path) -> None:
+def overhead(runs: int, duration: float, solver: str, folder: Path, rounds: int = 5) -> None:
+    import statistics
+
     import numpy as np
 
     import sbhm
@@ -109,20 +117,24 @@ def overhead(runs: int, duration: float, solver: str, folder: Path) -> None:
              "study chunk, + element peaks and deflections": lambda: compute_chunk(full, 0, runs)}
     for f in cases.values():  # warm: compile or load the kernel
         f()
-    best: dict[str, float] = {}
-    cpu: dict[str, float] = {}
-    for _ in range(5):  # interleaved rounds, best of 5 (the least disturbed by other load)
-        for name, f in cases.items():
+    wall: dict[str, list[float]] = {name: [] for name in cases}
+    cpu: dict[str, list[float]] = {name: [] for name in cases}
+    for k in range(rounds):  # interleaved rounds, every other one in reverse order
+        for name, f in (list(cases.items()) if k % 2 == 0 else list(cases.items())[::-1]):
             c, t = time.process_time(), time.perf_counter()
             f()
-            best[name] = min(best.get(name, float("inf")), time.perf_counter() - t)
-            cpu[name] = min(cpu.get(name, float("inf")), time.process_time() - c)
-    base, base_cpu = best["simulate_batch(model_variants)"], cpu["simulate_batch(model_variants)"]
+            wall[name].append(time.perf_counter() - t)
+            cpu[name].append(time.process_time() - c)
+    base = "simulate_batch(model_variants)"
     print(f"overhead: {runs} runs, SBHM, {duration:g} s window, {solver}, upthrow 7.5 m/s, seat-base damping varied;")
-    print("  wall time and CPU time of this process (all threads), best of 5 interleaved rounds")
-    for name, t in best.items():
-        print(f"  {name:46s} wall {t / runs * 1e3:7.3f} ms/run x{t / base:.3f}   cpu {cpu[name] / runs * 1e3:7.3f} ms/run "
-              f"x{cpu[name] / base_cpu:.3f}")
+    print(f"  wall time and CPU time of this process (all threads), {rounds} interleaved rounds: best | median, ms/run (ratio)")
+    for name in cases:
+        parts = []
+        for what, data in (("wall", wall), ("cpu", cpu)):
+            b, m = min(data[name]), statistics.median(data[name])
+            rb, rm = b / min(data[base]), m / statistics.median(data[base])
+            parts.append(f"{what} {b / runs * 1e3:6.3f} (x{rb:.3f}) | {m / runs * 1e3:6.3f} (x{rm:.3f})")
+        print(f"  {name:46s} " + "   ".join(parts))
 
 
 def large(runs: int, duration: float, solver: str, folder: Path) -> None:
@@ -132,7 +144,8 @@ def large(runs: int, duration: float, solver: str, folder: Path) -> None:
         path = _study_file(folder, n, duration, solver)
         out = _fresh({"file": str(path), "out": str(folder / f"large-{n}"), "scheduler": "local"})
         rows.append(out)
-        print(f"  {out['runs']:7d} runs: {out['wall']:8.2f} s  {out['runs'] / out['wall']:8.1f} runs/s  peak RSS {out['rss_mib']:7.1f} MiB")
+        print(f"  {out['runs']:7d} runs: {out['wall']:8.2f} s  {out['runs'] / out['wall']:8.1f} runs/s  peak RSS {out['rss_mib']:7.1f} MiB"
+              f"  CPU {out['cpu']:8.1f} s ({out['cpu'] / out['runs'] * 1e3:.2f} ms/run, the whole process)")
     (a, b) = rows
     print(f"  marginal rate between the two: {(b['runs'] - a['runs']) / (b['wall'] - a['wall']):.1f} runs/s "
           "(the fixed cost of the first chunk -- kernel load, models -- taken out)")
@@ -176,14 +189,22 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=300, help="runs of the overhead and dask cases")
     parser.add_argument("--large", type=int, default=3000, help="runs of the large study")
     parser.add_argument("--duration", type=float, default=0.5, help="window [s]")
-    parser.add_argument("--solver", default="euler", choices=["euler", "rk4"])
+    parser.add_argument("--solver", default="adaptive", choices=["adaptive", "euler", "rk4"])
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds of the overhead case")
     parser.add_argument("--cases", default="overhead,large,dask", help="comma-separated subset of overhead, large, dask")
     args = parser.parse_args()
-    cases = {"overhead": (overhead, args.runs), "large": (large, args.large), "dask": (dask, args.runs)}
+    Case = Callable[[int, float, str, Path], None]
+    cases: dict[str, tuple[Case, int]] = {
+        "overhead": (functools.partial(overhead, rounds=args.rounds), args.runs), "large": (large, args.large),
+        "dask": (dask, args.runs)}
+    load = os.getloadavg()
+    print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at the start")
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.cases.split(","):
             f, runs = cases[name.strip()]
             f(runs, args.duration, args.solver, Path(tmp))
+            load = os.getloadavg()
+            print(f"  (load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} after {name.strip()})")
 
 
 if __name__ == "__main__":
