@@ -46,6 +46,7 @@ FILES = {
 #: (command line, what it shows); every one must end with exit code 2 and one sentence
 CASES: list[tuple[str, str]] = [
     ("models --colour", "an option the command does not have"),
+    ("models --occupant 3F", "an unknown occupant preset"),
     ("simulate --model nosuch", "unknown model"),
     ("simulate --model sbhm --peak-velocity -5", "negative velocity"),
     ("simulate --model sbhm --peak-velocity nan", "non-finite number"),

@@ -144,3 +144,18 @@ def test_the_command_line_owns_no_rules() -> None:
         source = path.read_text()
         for forbidden in ("9.80665", "import csv", "dict(locals", "np.loadtxt", "read_signal_csv", "open("):
             assert forbidden not in source, (path.name, forbidden)
+
+
+@pytest.mark.parametrize("name", [c for c in COMMANDS if c != "study"])
+def test_help_shows_values_by_metavar_or_choices_never_by_a_bare_type(name: str) -> None:
+    """typer >= 0.2x prints ``<bool>`` beside every flag and ``<path>``/``<str>`` where an
+    option has no metavar: a value is shown by its metavar (FILE, DIR, N) or its choices
+    (``<euler|rk4|adaptive>``), a flag by nothing (sbhm.helptext.readable)."""
+    text = rendered(name)
+    bare = [m for m in re.findall(r"<[^<>|]*>", text)]
+    assert bare == [], (name, bare)
+
+
+def test_top_level_help_has_no_bare_types() -> None:
+    result = runner.invoke(app, ["--help"], env={"COLUMNS": "1000", "TERMINAL_WIDTH": "1000"})
+    assert result.exit_code == 0 and re.findall(r"<[^<>|]*>", result.stdout) == []

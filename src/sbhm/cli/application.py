@@ -22,7 +22,7 @@ from typing import Any, Callable, Optional
 
 import typer
 from rich.markup import escape
-from typer.core import TyperArgument, TyperCommand, TyperGroup
+from typer.core import TyperCommand, TyperGroup
 
 from sbhm.cli.assess import assess_command
 from sbhm.cli.calibrate import calibrate_command, compare_command
@@ -30,6 +30,7 @@ from sbhm.cli.models import models_command
 from sbhm.cli.ride import ride_command
 from sbhm.cli.simulate import simulate_command
 from sbhm.cli.vibration import modes_command, response_command
+from sbhm.helptext import readable
 from sbhm.report.commands import report_cli
 from sbhm.studies.commands import app as study_app
 
@@ -118,8 +119,10 @@ class _Command(TyperCommand):
         for param in self.params:
             if getattr(param, "help", None):
                 param.help = _escaped(param.help)  # type: ignore[attr-defined]
-            if isinstance(param, TyperArgument):  # its metavar (DIR) says what it is: no "<path>" beside it
-                param.display_type_rich = lambda ctx: None  # type: ignore[method-assign]
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        """The parameters, ``--help`` included, with no ``<bool>``/``<path>`` types shown."""
+        return readable(super().get_params(ctx))
 
 
 class _Group(TyperGroup):
@@ -130,6 +133,10 @@ class _Group(TyperGroup):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.help = _escaped(self.help)
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        """The parameters, ``--help`` included, with no ``<bool>`` type shown."""
+        return readable(super().get_params(ctx))
 
     def main(  # type: ignore[override]
         self,

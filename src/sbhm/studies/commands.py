@@ -19,6 +19,7 @@ import typer
 from typer.core import TyperCommand, TyperGroup
 
 from sbhm.errors import InputError
+from sbhm.helptext import readable
 
 EXIT_INPUT = 2
 
@@ -26,31 +27,18 @@ EXIT_INPUT = 2
 T = TypeVar("T")
 
 
-def _readable(params: list[Any]) -> list[Any]:
-    """``params`` with readable help: each value named by its metavar (FILE, DIR, N,
-    tcp://HOST:PORT) and a flag with no value at all. typer >= 0.2x otherwise prints a
-    type in angle brackets (``<path>``, ``<bool>``) where a parameter has no metavar,
-    and beside an argument's metavar."""
-    for p in params:
-        if getattr(p, "is_flag", False) and p.metavar is None:
-            p.metavar = ""  # a flag takes no value: nothing to show
-        if p.param_type_name == "argument" and p.metavar and hasattr(p, "display_type_rich"):
-            setattr(p, "display_type_rich", lambda ctx: None)  # the metavar is its name already
-    return params
-
-
 class _Command(TyperCommand):
-    """A study subcommand with :func:`_readable` help."""
+    """A study subcommand with readable help (:func:`sbhm.helptext.readable`)."""
 
     def get_params(self, ctx: Any) -> list[Any]:
-        return _readable(super().get_params(ctx))
+        return readable(super().get_params(ctx))
 
 
 class _Group(TyperGroup):
-    """The ``sbhm study`` group with :func:`_readable` help."""
+    """The ``sbhm study`` group with readable help (:func:`sbhm.helptext.readable`)."""
 
     def get_params(self, ctx: Any) -> list[Any]:
-        return _readable(super().get_params(ctx))
+        return readable(super().get_params(ctx))
 
 
 app = typer.Typer(
