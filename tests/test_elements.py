@@ -419,7 +419,7 @@ def test_kernel_absorber_set_update_matches_python():
     u = np.zeros(len(model.node_names))
     u[packed.ei[e, 0]] = 0.04
     pset = np.zeros(len(model.elements))
-    kernel.update_sets(0.0, u, packed.ei, packed.ep, pset)
+    kernel.update_sets(0.0, u, packed.ei, packed.ep, pset, packed.tx, packed.ty)
     # 0.04 - 2000 / 1e5 = 0.02 m
     assert pset[e] == pytest.approx(law.update_state(0.04, 0.0), rel=1e-14)
     assert pset[e] == pytest.approx(0.02, rel=1e-12)

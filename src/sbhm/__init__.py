@@ -12,6 +12,7 @@ from sbhm.elements import (
     LinearSpring,
     SpringDamper,
     Strap,
+    TabulatedAbsorber,
     TabulatedForce,
     TabulatedStiffness,
 )
@@ -98,6 +99,7 @@ __all__ = [
     "SolverInfo",
     "SpringDamper",
     "Strap",
+    "TabulatedAbsorber",
     "TabulatedForce",
     "TabulatedStiffness",
     "acceleration_record",

@@ -233,7 +233,7 @@ def _variant_arrays(variants: ModelVariants, solver: str, step: float, run_time:
         if too_big.size:
             r = int(too_big[0])
             check_step(step, float(bounds[r]), solver, f"run {r} of the variants", run_time)
-    p_eq = initial_sets(base.ei, variants.ep, u_eq)
+    p_eq = initial_sets(base.ei, variants.ep, u_eq, base.tx, variants.ty)
     return base, variants.minv, variants.ep, tx, variants.ty, u_eq, p_eq
 
 

@@ -1,4 +1,4 @@
-"""Element laws: springs, dampers, contacts, straps and crush absorbers.
+"""Element laws: springs, dampers, contacts, straps, and the registry of every law.
 
 Sign convention (docs/physics.md §1): an element joins a ``lower`` node to an ``upper``
 node; its deflection is ``delta = u_lower - u_upper`` [m] (shortening, compression
@@ -6,124 +6,38 @@ positive), its rate ``delta_dot`` [m/s], and its force [N] is compression positi
 it pushes the upper node up and the lower node down. The laws' equations are in
 docs/physics.md §2.
 
-**Each law is declared once, here**, by its class: its parameters (``PARAMETERS``:
-name, unit, bounds, the packed column it fills, its model-file default), its codes and
-model-file name, how it packs into the kernel's arrays (``pack``), its tangent on packed
-arrays for linearisation and step bounds (``packed_tangent``), and which of its numbers
-:func:`sbhm.model_variants` and studies may vary (every parameter with a column, plus
-``table_scale`` of a table). Packing, linearisation, variants and the command line read
-these declarations. Every law also has a plain-Python ``force`` method: the reference
-against which the compiled kernel (:mod:`sbhm.solvers.kernel`) is tested.
+**Each law is declared once**, by its class (here; the crush absorbers in
+:mod:`sbhm.absorbers`, re-exported here): its parameters (``PARAMETERS``: name, unit,
+bounds, the packed column it fills, its model-file default; :mod:`sbhm.declarations`),
+its codes and model-file name, how it packs into the kernel's arrays (``pack``), its
+tangent on packed arrays for linearisation and step bounds (``packed_tangent``), and which
+of its numbers :func:`sbhm.model_variants` and studies may vary (every parameter with a
+column, plus ``table_scale`` of a table). Packing, linearisation, variants and the command
+line read these declarations. Every law also has a plain-Python ``force`` method: the
+reference against which the compiled kernel (:mod:`sbhm.solvers.kernel`) is tested.
 """
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar, Union
 
 import numpy as np
 
-from sbhm._checks import finite
+from sbhm.absorbers import Absorber, CrushAbsorber, TabulatedAbsorber
+from sbhm.declarations import (
+    DAMPING,
+    Parameter,
+    check_parameters,
+    interpolate,
+    read_table,
+    table_segment,
+    validate_table,
+    write_table,
+)
 from sbhm.errors import InputError
 from sbhm.solvers import layout as L
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """One number of a law, as declared by the law.
-
-    ``name`` is the attribute, the model-file key and the variant/study name; ``label``
-    and ``unit`` are shown to people; ``minimum`` (``None``: any finite value) and
-    ``strict`` bound it; ``column`` is the ``ep`` column (:mod:`sbhm.solvers.layout`) it
-    packs into; ``default`` is its documented model-file default (``None``: required).
-    """
-
-    name: str
-    label: str
-    unit: str
-    minimum: float | None = 0.0
-    strict: bool = False
-    column: int | None = None
-    default: float | None = None
-    aliases: tuple[str, ...] = ()
-
-    def check(self, value: Any, path: str) -> float:
-        """``value`` as a validated float; ``path`` names it in the error."""
-        if isinstance(value, bool):
-            raise InputError(f"{path} must be a number [{self.unit}], got {value!r}")
-        return finite(f"{path} [{self.unit}]", value, minimum=self.minimum, strict=self.strict)
-
-    def read(self, data: dict[str, Any], path: str) -> float:
-        """The parameter from a model-file object, required unless it has a default."""
-        if self.name not in data:
-            if self.default is None:
-                raise InputError(f"{path}.{self.name} is missing: give the {self.label} [{self.unit}]")
-            return self.default
-        return self.check(data[self.name], f"{path}.{self.name}")
-
-
-def _check_parameters(law: Any) -> None:
-    """Validate a law's declared parameters in place, naming each ``<law>.<parameter>``."""
-    kind = getattr(law, "TYPE", None) or law.LAW
-    for p in law.PARAMETERS:
-        object.__setattr__(law, p.name, p.check(getattr(law, p.name), f"{kind}.{p.name} ({p.label})"))
-
-
-def _table(path: str, x: Any, y: Any, y_name: str, y_minimum: float | None) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Validate a lookup table: finite, at least 2 points, strictly increasing abscissa,
-    ordinates at or above ``y_minimum`` where given."""
-    try:
-        xa = np.asarray(x, dtype=float).ravel()
-        ya = np.asarray(y, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise InputError(f"{path}: table values must be numbers") from None
-    if xa.size != ya.size:
-        raise InputError(f"{path}: deflection has {xa.size} points but {y_name} has {ya.size}")
-    if xa.size < 2:
-        raise InputError(f"{path}: a table needs at least 2 points, got {xa.size}")
-    for name, arr in (("deflection", xa), (y_name, ya)):
-        bad = np.flatnonzero(~np.isfinite(arr))
-        if bad.size:
-            raise InputError(f"{path}.{name}[{bad[0]}] must be finite, got {arr[bad[0]]}")
-    falls = np.flatnonzero(np.diff(xa) <= 0)
-    if falls.size:
-        j = int(falls[0]) + 1
-        raise InputError(f"{path}.deflection[{j}] must be above deflection[{j - 1}] (strictly increasing), got {xa[j]:g}")
-    if y_minimum is not None:
-        low = np.flatnonzero(ya < y_minimum)
-        if low.size:
-            j = int(low[0])
-            raise InputError(f"{path}.{y_name}[{j}] must be >= {y_minimum:g}, got {ya[j]:g}")
-    return tuple(xa.tolist()), tuple(ya.tolist())
-
-
-def interpolate(x: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> float:
-    """Piecewise-linear interpolation with linear extrapolation beyond both ends.
-
-    This is the Simulink 1-D Lookup Table default (``Linear point-slope`` inside,
-    ``Linear`` extrapolation), which the paper's K(U) blocks use.
-    """
-    n = len(xs)
-    if not math.isfinite(x):
-        return math.nan
-    if x <= xs[0]:
-        j = 0
-    elif x >= xs[-1]:
-        j = n - 2
-    else:
-        j = int(np.searchsorted(xs, x, side="right")) - 1
-    slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
-    return ys[j] + slope * (x - xs[j])
-
-
-def _table_segment(x: np.ndarray, xs: np.ndarray) -> np.ndarray:
-    """Segment index of each ``x`` as the kernel's lookup chooses it (the right segment at
-    a knot, the end segments extrapolated)."""
-    return np.clip(np.searchsorted(xs, x, side="right") - 1, 0, xs.size - 2)
-
 
 # --------------------------------------------------------------------------- springs
 
@@ -139,7 +53,7 @@ class LinearSpring:
     PARAMETERS: ClassVar[tuple[Parameter, ...]] = (Parameter("k", "stiffness k", "N/m", column=L.STIFFNESS),)
 
     def __post_init__(self) -> None:
-        _check_parameters(self)
+        check_parameters(self)
 
     def force(self, x: float) -> float:
         return self.k * x
@@ -196,7 +110,7 @@ class _Table:
                 raise InputError(f"{path}.{key} is missing: give the table's {key} values")
             if not isinstance(data[key], list):
                 raise InputError(f"{path}.{key} must be a list of numbers, got {data[key]!r}")
-        x, y = _table(path, data["deflection"], data[cls.ORDINATE], cls.ORDINATE, cls.ORDINATE_MINIMUM)
+        x, y = validate_table(path, data["deflection"], data[cls.ORDINATE], cls.ORDINATE, cls.ORDINATE_MINIMUM)
         return cls(x, y)  # type: ignore[call-arg]
 
     def pack(self, ei_row: np.ndarray, ep_row: np.ndarray, tx: list[float], ty: list[float]) -> None:
@@ -207,19 +121,19 @@ class _Table:
         ty.extend(self.ordinates)
 
     def _validate(self, y_field: str) -> None:
-        x, y = _table(f"{self.LAW} table", self.deflection, getattr(self, y_field), self.ORDINATE, self.ORDINATE_MINIMUM)
+        x, y = validate_table(f"{self.LAW} table", self.deflection, getattr(self, y_field), self.ORDINATE, self.ORDINATE_MINIMUM)
         object.__setattr__(self, "deflection", x)
         object.__setattr__(self, y_field, y)
 
     @classmethod
     def load(cls, path: str | Path) -> Any:
         """Read a table from CSV (two columns: deflection [m], ordinate) or JSON."""
-        x, y = _read_table(Path(path), cls.ORDINATE)
+        x, y = read_table(Path(path), cls.ORDINATE)
         return cls(x, y)  # type: ignore[call-arg]
 
     def save(self, path: str | Path) -> None:
         """Write the table as CSV or JSON (chosen by the file suffix)."""
-        _write_table(Path(path), self.deflection, self.ordinates, self.ORDINATE, self.ORDINATE_UNIT)
+        write_table(Path(path), self.deflection, self.ordinates, self.ORDINATE, self.ORDINATE_UNIT)
 
 
 @dataclass(frozen=True)
@@ -254,7 +168,7 @@ class TabulatedForce(_Table):
     @staticmethod
     def packed_tangent(x: np.ndarray, ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """dF/dx [N/m]: the slope of the segment the kernel uses at ``x`` (``ys`` per run)."""
-        j = _table_segment(x, xs)
+        j = table_segment(x, xs)
         rows = np.arange(x.shape[0])
         return (ys[rows, j + 1] - ys[rows, j]) / (xs[j + 1] - xs[j])
 
@@ -298,7 +212,7 @@ class TabulatedStiffness(_Table):
     @staticmethod
     def packed_tangent(x: np.ndarray, ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """d/dx [k(x) x] = k(x) + k'(x) x [N/m] on the kernel's segment at ``x``."""
-        j = _table_segment(x, xs)
+        j = table_segment(x, xs)
         rows = np.arange(x.shape[0])
         y0 = ys[rows, j]
         slope = (ys[rows, j + 1] - y0) / (xs[j + 1] - xs[j])
@@ -338,44 +252,6 @@ def spring_from_dict(data: Any, path: str = "spring") -> SpringLaw:
     return cls.from_dict(data, path)  # type: ignore[no-any-return, attr-defined]
 
 
-def _read_table(path: Path, y_name: str) -> tuple[list[float], list[float]]:
-    if not path.is_file():
-        raise InputError(f"table file {path} does not exist")
-    if path.suffix.lower() == ".json":
-        try:
-            data = json.loads(path.read_text())
-            return data["deflection"], data[y_name]
-        except (json.JSONDecodeError, KeyError, TypeError):
-            raise InputError(f"table file {path} must be JSON with lists 'deflection' and '{y_name}'") from None
-    rows: list[list[float]] = []
-    for number, line in enumerate(path.read_text(encoding="utf-8-sig").splitlines(), start=1):
-        cells = [c.strip() for c in line.split(",")]
-        if not line.strip() or line.lstrip().startswith("#"):
-            continue
-        try:
-            values = [float(c) for c in cells]
-        except ValueError:
-            if not rows:  # a header row
-                continue
-            raise InputError(f"table file {path} line {number}: values must be numbers") from None
-        if len(values) != 2:
-            raise InputError(f"table file {path} line {number}: expected 2 columns, got {len(values)}")
-        rows.append(values)
-    if not rows:
-        raise InputError(f"table file {path} has no data rows")
-    arr = np.asarray(rows)
-    return arr[:, 0].tolist(), arr[:, 1].tolist()
-
-
-def _write_table(path: Path, x: tuple[float, ...], y: tuple[float, ...], y_name: str, unit: str) -> None:
-    if path.suffix.lower() == ".json":
-        path.write_text(json.dumps({"deflection": list(x), y_name: list(y)}, indent=2) + "\n")
-        return
-    lines = [f"deflection_m,{y_name}_{unit.replace('/', '_per_')}"]
-    lines += [f"{a!r},{b!r}" for a, b in zip(x, y)]
-    path.write_text("\n".join(lines) + "\n")
-
-
 # --------------------------------------------------------------------------- element laws
 
 def _check_unilateral_table(spring: SpringLaw, what: str) -> None:
@@ -388,8 +264,6 @@ def _check_unilateral_table(spring: SpringLaw, what: str) -> None:
                 f"non-decreasing, got {spring.force_values[j]:g} N after {spring.force_values[j - 1]:g} N"
             )
 
-
-_DAMPING = Parameter("damping", "damping c", "N s/m", column=L.DAMPING)
 
 
 class _SpringLaw:
@@ -457,10 +331,10 @@ class SpringDamper(_SpringLaw):
 
     KIND: ClassVar[int] = L.KIND_SPRING_DAMPER
     TYPE: ClassVar[str] = "spring_damper"
-    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (_DAMPING,)
+    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (DAMPING,)
 
     def __post_init__(self) -> None:
-        _check_parameters(self)
+        check_parameters(self)
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
         return self.spring.force(delta) + self.damping * rate
@@ -482,12 +356,12 @@ class Contact(_SpringLaw):
     KIND: ClassVar[int] = L.KIND_CONTACT
     TYPE: ClassVar[str] = "contact"
     PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
-        _DAMPING,
+        DAMPING,
         Parameter("gap", "gap", "m", minimum=None, column=L.OFFSET),
     )
 
     def __post_init__(self) -> None:
-        _check_parameters(self)
+        check_parameters(self)
         _check_unilateral_table(self.spring, "contact")
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
@@ -515,12 +389,12 @@ class Strap(_SpringLaw):
     KIND: ClassVar[int] = L.KIND_STRAP
     TYPE: ClassVar[str] = "strap"
     PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
-        _DAMPING,
+        DAMPING,
         Parameter("slack", "slack", "m", minimum=None, column=L.OFFSET),
     )
 
     def __post_init__(self) -> None:
-        _check_parameters(self)
+        check_parameters(self)
         _check_unilateral_table(self.spring, "strap")
 
     def force(self, delta: float, rate: float, state: float = 0.0) -> float:
@@ -533,91 +407,15 @@ class Strap(_SpringLaw):
         return -d - ep[:, L.OFFSET]
 
 
-@dataclass(frozen=True)
-class CrushAbsorber:
-    """Energy-absorbing element with permanent set (state ``p`` [m], starts at 0).
-
-    Elastic with ``stiffness`` [N/m] about the set ``p`` (in tension too: it stays
-    attached); in compression, once the elastic force reaches ``crush_force`` [N] it
-    crushes at that constant force and the set grows (absorbing ``crush_force * dp``
-    [J]); it unloads elastically from the set; once the set reaches ``stroke`` [m] it
-    bottoms and further compression stiffens with ``bottoming_stiffness`` [N/m].
-    A linear ``damping`` [N s/m] acts in parallel; it defaults to 0 (none), and then a
-    seat on the absorber rings undamped on its elastic stiffness once the body has lifted
-    off (explicit Euler amplifies such a mode at every step and is refused on it); a model
-    file must give it. Give a
-    realistic value: the project's examples use 2 000 N s/m, the project's own value (that
-    of the default seat mount, damping ratio 0.29 for 12 kg on 1.0e6 N/m).
-    """
-
-    stiffness: float
-    crush_force: float
-    stroke: float
-    bottoming_stiffness: float
-    damping: float = 0.0
-
-    KIND: ClassVar[int] = L.KIND_ABSORBER
-    TYPE: ClassVar[str] = "crush_absorber"
-    HAS_SPRING: ClassVar[bool] = False
-    PARAMETERS: ClassVar[tuple[Parameter, ...]] = (
-        Parameter("stiffness", "elastic stiffness k_e", "N/m", strict=True, column=L.STIFFNESS, aliases=("k",)),
-        Parameter("crush_force", "crush force F_c", "N", strict=True, column=L.CRUSH_FORCE),
-        Parameter("stroke", "stroke s_max", "m", column=L.STROKE),
-        Parameter("bottoming_stiffness", "bottoming stiffness k_b", "N/m", column=L.BOTTOMING),
-        _DAMPING,
-    )
-
-    def __post_init__(self) -> None:
-        _check_parameters(self)
-
-    def trial_set(self, delta: float, state: float) -> float:
-        """Set [m] after the return map at deflection ``delta`` (may exceed ``stroke``)."""
-        return max(state, delta - self.crush_force / self.stiffness)
-
-    def force(self, delta: float, rate: float, state: float = 0.0) -> float:
-        p = self.trial_set(delta, state)
-        if p <= self.stroke:
-            spring = self.stiffness * (delta - p)
-        else:
-            spring = self.crush_force + self.bottoming_stiffness * (p - self.stroke)
-        return spring + self.damping * rate
-
-    def update_state(self, delta: float, state: float) -> float:
-        """Permanent set [m] after a step that ends at deflection ``delta``."""
-        return min(self.trial_set(delta, state), self.stroke)
-
-    @staticmethod
-    def packed_set(d: np.ndarray, ep: np.ndarray, state: np.ndarray) -> np.ndarray:
-        """:meth:`update_state` on packed columns (rows: runs) [m]."""
-        return np.clip(np.maximum(state, d - ep[:, L.CRUSH_FORCE] / ep[:, L.STIFFNESS]), None, ep[:, L.STROKE])
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"type": self.TYPE, **{p.name: getattr(self, p.name) for p in self.PARAMETERS}}
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any], path: str) -> "CrushAbsorber":
-        return cls(*(p.read(data, path) for p in cls.PARAMETERS))
-
-    def pack(self, ei_row: np.ndarray, ep_row: np.ndarray, tx: list[float], ty: list[float]) -> None:
-        ei_row[L.KIND] = self.KIND
-        for p in self.PARAMETERS:
-            ep_row[p.column] = getattr(self, p.name)
-
-    @classmethod
-    def packed_tangent(
-        cls, d: np.ndarray, ep: np.ndarray, spring: type | None, xs: np.ndarray, ys: np.ndarray, *, closed: bool,
-        probe: float,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """The elastic (unloading) stiffness [N/m] and the damping [N s/m]."""
-        return ep[:, L.STIFFNESS], ep[:, L.DAMPING]
-
-
-ElementLaw = Union[SpringDamper, Contact, Strap, CrushAbsorber]
+ElementLaw = Union[SpringDamper, Contact, Strap, CrushAbsorber, TabulatedAbsorber]
 #: every element law, by its model-file name
-ELEMENT_LAWS: dict[str, type] = {cls.TYPE: cls for cls in (SpringDamper, Contact, Strap, CrushAbsorber)}
-#: the same by kernel code, and the spring laws by theirs
-LAW_BY_KIND: dict[int, type] = {cls.KIND: cls for cls in ELEMENT_LAWS.values()}  # type: ignore[attr-defined]
+ELEMENT_LAWS: dict[str, type] = {cls.TYPE: cls for cls in (SpringDamper, Contact, Strap, CrushAbsorber, TabulatedAbsorber)}
+#: the element laws by kernel code (the absorbers share one: their tangents are the same,
+#: elastic, and the crush profile code in ``ei[:, SPRING]`` tells them apart), the spring
+#: laws by theirs, and the absorbers by their crush profile code
+LAW_BY_KIND: dict[int, type] = {cls.KIND: cls for cls in (SpringDamper, Contact, Strap, Absorber)}  # type: ignore[attr-defined]
 SPRING_BY_CODE: dict[int, type] = {cls.CODE: cls for cls in SPRING_LAWS.values()}  # type: ignore[attr-defined]
+ABSORBER_BY_CODE: dict[int, type] = {cls.CRUSH: cls for cls in (CrushAbsorber, TabulatedAbsorber)}
 
 
 def describe_law(law: ElementLaw) -> tuple[str, list[tuple[str, str, Any]]]:
@@ -632,6 +430,8 @@ def describe_law(law: ElementLaw) -> tuple[str, list[tuple[str, str, Any]]]:
         if isinstance(spring, _Table):
             rows += [("deflection", "m", list(spring.deflection)), (spring.ORDINATE, spring.ORDINATE_UNIT, list(spring.ordinates))]
     rows += [(p.label, p.unit, getattr(law, p.name)) for p in law.PARAMETERS]
+    for table, label, unit in getattr(law, "TABLES", ()):
+        rows.append((label, unit, list(getattr(law, table))))
     return name, rows
 
 

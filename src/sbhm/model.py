@@ -308,6 +308,7 @@ def _element_keys(data: dict[str, Any]) -> set[str]:
         keys |= {p.name for p in law.PARAMETERS}  # type: ignore[attr-defined]
         if law.HAS_SPRING:  # type: ignore[attr-defined]
             keys.add("spring")
+        keys |= {name for name, _, _ in getattr(law, "TABLES", ())}
     return keys
 
 

@@ -3,8 +3,9 @@
 A packed model (:class:`sbhm.solvers.packing.PackedModel`) holds, per element ``e``:
 
 * ``ei[e, :]`` (int64): ``LOWER``, ``UPPER`` node indices (node 0 is the driven base),
-  ``KIND`` (element law code), ``SPRING`` (spring law code), ``TABLE_OFFSET`` and
-  ``TABLE_LENGTH`` (its lookup table inside the concatenated ``tx``/``ty``);
+  ``KIND`` (element law code), ``SPRING`` (spring law code; an absorber's crush profile
+  code), ``TABLE_OFFSET`` and ``TABLE_LENGTH`` (its lookup table inside the concatenated
+  ``tx``/``ty``: a spring's table, or a tabulated absorber's stroke and crush force);
 * ``ep[e, :]`` (float64): ``STIFFNESS`` (a linear spring's ``k`` or an absorber's elastic
   stiffness) [N/m], ``DAMPING`` [N s/m], ``OFFSET`` (a contact's gap or a strap's slack)
   [m], ``T_ON`` (window time [s] from which the element acts: ``NEVER`` for "always",
@@ -54,6 +55,11 @@ KIND_ABSORBER = 3
 SPRING_LINEAR = 0
 SPRING_FORCE_TABLE = 1
 SPRING_STIFFNESS_TABLE = 2
+
+# crush profile codes of an absorber (ei[:, SPRING] where ei[:, KIND] == KIND_ABSORBER):
+# a constant crush force (ep CRUSH_FORCE up to ep STROKE), or a load-stroke table
+CRUSH_CONSTANT = 0
+CRUSH_TABLE = 1
 
 # excitation codes
 EXC_PIECEWISE = 0

@@ -2,7 +2,7 @@
 
 This is a deliberately straightforward loop: one Python step at a time, element forces
 from the plain-Python laws (:meth:`sbhm.elements.Element.force`,
-:meth:`sbhm.elements.CrushAbsorber.update_state`), base motion from
+:meth:`sbhm.absorbers.Absorber.update_state`), base motion from
 ``excitation.evaluate(t)``. It is *not* optimised. It serves two purposes:
 
 * the cross-check of the compiled kernel (:func:`sbhm.solvers.kernel.run_euler`): both
@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from sbhm.elements import CrushAbsorber
+from sbhm.absorbers import Absorber
 from sbhm.errors import DivergenceError
 from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
@@ -160,7 +160,7 @@ def run_euler_reference(
         #    used the return map, so the set is the one that force implied)
         for e, element in enumerate(elements):
             law = element.law
-            if isinstance(law, CrushAbsorber) and not (element.after_settle and t < 0.0):
+            if isinstance(law, Absorber) and not (element.after_settle and t < 0.0):
                 delta = u[index[element.lower]] - u[index[element.upper]]
                 sets[e] = law.update_state(delta, sets[e])
         # 4. peaks over the window, at every step

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sbhm.elements import CrushAbsorber
+from sbhm.elements import ABSORBER_BY_CODE
 from sbhm.errors import InputError
 from sbhm.model import GRAVITY, Model
 from sbhm.solvers import layout as L
@@ -79,18 +79,21 @@ def static_equilibrium(model: Model, packed: PackedModel | None = None) -> Equil
             f"(residual {best[1]:.3g} N); check that every mass is supported"
         )
     u = np.concatenate([[0.0], best[0]])
-    return Equilibrium(u, initial_sets(p.ei, p.ep[None], u[None])[0])
+    return Equilibrium(u, initial_sets(p.ei, p.ep[None], u[None], p.tx, p.ty[None])[0])
 
 
-def initial_sets(ei: np.ndarray, ep: np.ndarray, u: np.ndarray) -> np.ndarray:
+def initial_sets(ei: np.ndarray, ep: np.ndarray, u: np.ndarray, tx: np.ndarray, ty: np.ndarray) -> np.ndarray:
     """Permanent sets [m] of the crush absorbers that act at rest, at the static state
-    ``u`` (rows: runs; ``ep`` (runs, elements, columns)), by the absorber's own return
-    map (:meth:`sbhm.elements.CrushAbsorber.packed_set`); 0 for every other element."""
+    ``u`` (rows: runs; ``ep`` (runs, elements, columns), ``ty`` (runs, table points),
+    ``tx`` shared), by each absorber's own return map (``packed_set`` of
+    :mod:`sbhm.absorbers`); 0 for every other element."""
     runs = u.shape[0]
     pset = np.zeros((runs, ei.shape[0]))
     for e in np.flatnonzero((ei[:, L.KIND] == L.KIND_ABSORBER) & (ep[0, :, L.T_ON] < 0)):
         d = u[:, ei[e, L.LOWER]] - u[:, ei[e, L.UPPER]]
-        pset[:, e] = CrushAbsorber.packed_set(d, ep[:, e], np.zeros(runs))
+        off, n = int(ei[e, L.TABLE_OFFSET]), int(ei[e, L.TABLE_LENGTH])
+        law = ABSORBER_BY_CODE[int(ei[e, L.SPRING])]
+        pset[:, e] = law.packed_set(d, ep[:, e], np.zeros(runs), tx[off : off + n], ty[:, off : off + n])  # type: ignore[attr-defined]
     return pset
 
 

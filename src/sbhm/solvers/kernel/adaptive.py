@@ -157,7 +157,7 @@ def run_adaptive(
         ku[0, i] = v[i]
         kv[0, i] = acc[i]
     h = h_first
-    switch_values(u, ei, ep, pset, t, sw_old)
+    switch_values(u, ei, ep, pset, t, sw_old, tx, ty)
     while t < t_end:
         # clip to the next breakpoint and to the end
         t_stop = t_end
@@ -227,7 +227,7 @@ def run_adaptive(
                 lands = False
                 continue
             # event location by step clipping: shorten until the switch ends the step
-            switch_values(u_new, ei, ep, pset, t + h, sw_new)
+            switch_values(u_new, ei, ep, pset, t + h, sw_new, tx, ty)
             theta = 2.0
             for e in range(ne):
                 a_ = sw_old[e]
@@ -282,7 +282,7 @@ def run_adaptive(
             seg = segment(t, seg, ex_t, ttol)
         elif t >= -ttol and seg < 0:
             seg = 0
-        update_sets(t, u, ei, ep, pset)
+        update_sets(t, u, ei, ep, pset, tx, ty)
         if lands or seg != old_seg:
             base_motion(t, seg, exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, bm)
             u[0] = bm[0]
@@ -337,7 +337,7 @@ def run_adaptive(
                             track_value(c2, chan_mid[c2], t_old + tau * hh, peaks)
             for c in range(ne + ns):
                 chan_old[c] = chan[c]
-        switch_values(u, ei, ep, pset, t, sw_old)
+        switch_values(u, ei, ep, pset, t, sw_old, tx, ty)
         h *= min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** (-0.2)))
     return (STATUS_OK, t, 0, rhs_evals, n_steps, peaks, rec, u, v, pset, drange)
 

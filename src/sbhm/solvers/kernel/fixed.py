@@ -99,7 +99,7 @@ def run_euler(
         # the permanent set of a crush absorber follows the deflection (the law's return
         # map already gave this step's force)
         if has_absorber:
-            update_sets(t, u, ei, ep, pset)
+            update_sets(t, u, ei, ep, pset, tx, ty)
         if k >= n_settle:
             w = k - n_settle
             track(t, force, S, own, chan, peaks, w == 0)
@@ -190,7 +190,7 @@ def run_rk4(
             return (STATUS_DIVERGED, k - n_settle, first_bad(u, v, acc, force), rhs_evals, peaks, rec, u, v, pset,
                     drange)
         if has_absorber:
-            update_sets(t, u, ei, ep, pset)
+            update_sets(t, u, ei, ep, pset, tx, ty)
         if k >= n_settle:
             w = k - n_settle
             track(t, force, S, own, chan, peaks, w == 0)

@@ -1,6 +1,7 @@
 """The element laws in compiled form: the right-hand side (element forces and node
 accelerations), the absorbers' permanent sets and the adaptive solver's switching
-functions (docs/physics.md §2; the laws' declarations are in :mod:`sbhm.elements`)."""
+functions (docs/physics.md §2; the laws' declarations are in :mod:`sbhm.elements` and
+:mod:`sbhm.absorbers`)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from sbhm.model import GRAVITY as G
 from sbhm.solvers.layout import (
     BOTTOMING,
     CRUSH_FORCE,
+    CRUSH_TABLE,
     DAMPING,
     KIND,
     KIND_ABSORBER,
@@ -32,13 +34,54 @@ from sbhm.solvers.layout import (
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def update_sets(t, u, ei, ep, pset):
+def crush_table_force(p, off, n, tx, ty):
+    """Crush force [N] of a tabulated absorber at set ``p`` [m] (its table at ``off``,
+    ``n`` points; the right-hand segment at a knot, as :mod:`sbhm.absorbers`)."""
+    j = 0
+    while j < n - 2 and tx[off + j + 1] <= p:
+        j += 1
+    a = off + j
+    return ty[a] + (ty[a + 1] - ty[a]) / (tx[a + 1] - tx[a]) * (p - tx[a])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def crushed_set(k, d, p0, off, n, tx, ty):
+    """Trial set [m] of a tabulated absorber at deflection ``d`` from the stored set
+    ``p0``: ``p0`` while ``k (d - p0) <= F_c(p0)``, else the root of
+    ``k (d - p) = F_c(p)`` on the first segment that holds it, else (past the stroke)
+    ``d - F_c(s_max) / k``, which is above ``s_max`` (bottoming)."""
+    j = 0
+    while j < n - 2 and tx[off + j + 1] <= p0:
+        j += 1
+    a = off + j
+    if k * (d - p0) <= ty[a] + (ty[a + 1] - ty[a]) / (tx[a + 1] - tx[a]) * (p0 - tx[a]):
+        return p0
+    while j < n - 1:
+        a = off + j
+        m = (ty[a + 1] - ty[a]) / (tx[a + 1] - tx[a])
+        p = (k * d - ty[a] + m * tx[a]) / (k + m)
+        if p <= tx[a + 1]:
+            return p
+        j += 1
+    return d - ty[off + n - 1] / k
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def update_sets(t, u, ei, ep, pset, tx, ty):
     """Advance the permanent set of every crush absorber to the current deflection."""
     for e in range(ei.shape[0]):
         if ei[e, KIND] == KIND_ABSORBER and t >= ep[e, T_ON]:
-            p = u[ei[e, LOWER]] - u[ei[e, UPPER]] - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
-            if p > pset[e]:
-                pset[e] = p if p < ep[e, STROKE] else ep[e, STROKE]
+            d = u[ei[e, LOWER]] - u[ei[e, UPPER]]
+            if ei[e, SPRING] == CRUSH_TABLE:
+                off = ei[e, TABLE_OFFSET]
+                n = ei[e, TABLE_LENGTH]
+                p = crushed_set(ep[e, STIFFNESS], d, pset[e], off, n, tx, ty)
+                smax = tx[off + n - 1]
+                pset[e] = p if p < smax else smax
+            else:
+                p = d - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
+                if p > pset[e]:
+                    pset[e] = p if p < ep[e, STROKE] else ep[e, STROKE]
 
 
 # --------------------------------------------------------------------------- right-hand side
@@ -53,7 +96,8 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
     Laws (docs/physics.md §2, mirrored by :mod:`sbhm.elements`):
     spring-damper ``spring(d) + c r``; contact ``max(0, spring(d - gap) + c r)`` while
     ``d > gap``; strap ``min(0, -spring(-d - slack) + c r)`` while ``-d > slack``;
-    crush absorber by a return map on its permanent set.
+    crush absorbers by a return map on their permanent set (a constant crush force, or
+    a load-stroke table: :func:`crushed_set`).
     """
     nn = u.shape[0]
     for i in range(1, nn):
@@ -71,11 +115,18 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
             k = ep[e, STIFFNESS]
             c = ep[e, DAMPING]
             if kind == KIND_ABSORBER:
-                fc = ep[e, CRUSH_FORCE]
-                stroke = ep[e, STROKE]
-                p = d - fc / k
-                if p < pset[e]:
-                    p = pset[e]
+                if ei[e, SPRING] == CRUSH_TABLE:
+                    off = ei[e, TABLE_OFFSET]
+                    n = ei[e, TABLE_LENGTH]
+                    p = crushed_set(k, d, pset[e], off, n, tx, ty)
+                    stroke = tx[off + n - 1]
+                    fc = ty[off + n - 1]
+                else:
+                    fc = ep[e, CRUSH_FORCE]
+                    stroke = ep[e, STROKE]
+                    p = d - fc / k
+                    if p < pset[e]:
+                        p = pset[e]
                 if p <= stroke:
                     f = k * (d - p) + c * r
                 else:
@@ -148,8 +199,9 @@ def element_force(delta, rate, pset, t, ei_row, ep_row, tx, ty):
 
 
 @njit(cache=True, error_model="numpy")
-def switch_values(u, ei, ep, pset, t, sw):
-    """Switching functions whose sign change marks a law changing branch."""
+def switch_values(u, ei, ep, pset, t, sw, tx, ty):
+    """Switching functions whose sign change marks a law changing branch (an absorber:
+    the onset of crushing from its set, ``d - p - F_c(p)/k``)."""
     for e in range(ei.shape[0]):
         kind = ei[e, KIND]
         d = u[ei[e, LOWER]] - u[ei[e, UPPER]]
@@ -159,5 +211,8 @@ def switch_values(u, ei, ep, pset, t, sw):
             sw[e] = d - ep[e, OFFSET]
         elif kind == KIND_STRAP:
             sw[e] = -d - ep[e, OFFSET]
+        elif ei[e, SPRING] == CRUSH_TABLE:
+            fc = crush_table_force(pset[e], ei[e, TABLE_OFFSET], ei[e, TABLE_LENGTH], tx, ty)
+            sw[e] = d - pset[e] - fc / ep[e, STIFFNESS]
         else:
             sw[e] = d - pset[e] - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
