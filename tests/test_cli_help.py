@@ -59,7 +59,8 @@ def rendered(name: str) -> str:
 
 
 def test_the_tree_has_every_command() -> None:
-    assert COMMANDS == sorted(["models", "simulate", "assess", "calibrate", "compare", "modes", "response", "ride", "report", "study"])
+    assert COMMANDS == sorted(["models", "simulate", "assess", "calibrate", "compare", "modes", "response", "ride", "report", "study",
+                               "optimise"])
 
 
 @pytest.mark.parametrize("name", COMMANDS)

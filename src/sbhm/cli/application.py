@@ -30,6 +30,7 @@ from sbhm.cli.models import models_command
 from sbhm.cli.ride import ride_command
 from sbhm.cli.simulate import simulate_command
 from sbhm.cli.vibration import modes_command, response_command
+from sbhm.optimise.commands import optimise_command
 from sbhm.report.commands import report_cli
 from sbhm.studies.commands import app as study_app
 
@@ -179,6 +180,7 @@ COMMANDS: dict[str, Callable[..., None]] = {
     "response": response_command,
     "ride": ride_command,
     "report": report_cli,
+    "optimise": optimise_command,  # design optimisation over a study's scenarios (sbhm.optimise)
 }
 for _name, _function in COMMANDS.items():
     app.command(_name, cls=_Command)(guarded(_function))

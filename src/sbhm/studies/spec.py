@@ -141,6 +141,7 @@ class StudyFileTable(_Table):
     parameters: dict[str, Any] = {}
     sampling: SamplingTable = SamplingTable()
     outputs: OutputsTable = OutputsTable()
+    optimise: dict[str, Any] | None = None  # read by sbhm.optimise.spec (sbhm optimise)
 
 
 _KEYS: dict[tuple[str, ...], type[_Table]] = {

@@ -211,8 +211,16 @@ def switch_values(u, ei, ep, pset, t, sw, tx, ty):
             sw[e] = d - ep[e, OFFSET]
         elif kind == KIND_STRAP:
             sw[e] = -d - ep[e, OFFSET]
-        elif ei[e, SPRING] == CRUSH_TABLE:
-            fc = crush_table_force(pset[e], ei[e, TABLE_OFFSET], ei[e, TABLE_LENGTH], tx, ty)
-            sw[e] = d - pset[e] - fc / ep[e, STIFFNESS]
         else:
-            sw[e] = d - pset[e] - ep[e, CRUSH_FORCE] / ep[e, STIFFNESS]
+            if ei[e, SPRING] == CRUSH_TABLE:
+                fc = crush_table_force(pset[e], ei[e, TABLE_OFFSET], ei[e, TABLE_LENGTH], tx, ty)
+            else:
+                fc = ep[e, CRUSH_FORCE]
+            elastic = fc / ep[e, STIFFNESS]
+            s = d - pset[e] - elastic
+            # while it crushes the set follows the deflection, so a step starts on the
+            # switch: its round-off (either sign, ~1e-17 m) must not read as a new crossing,
+            # which would cut every step of the crush to the event tolerance
+            if abs(s) <= 1e-12 * (abs(d) + elastic):
+                s = 0.0
+            sw[e] = s
