@@ -273,3 +273,15 @@ def test_the_model_schema_takes_the_tabulated_absorber():
     bad = json.loads(json.dumps(data))
     bad["elements"][0]["stroke_m"] = 0.1  # unknown key
     assert list(validator.iter_errors(bad))
+
+
+@pytest.mark.parametrize("law", [FIXED, TWO_STAGE], ids=["fixed", "two-stage"])
+def test_adaptive_steps_while_crushing_are_not_cut_by_round_off(law):
+    # while an absorber crushes its set follows the deflection, so every step starts on the
+    # crush switch; its round-off must not read as a crossing (it used to cut each step of
+    # the crush to the event tolerance: 700 000 steps of 5e-8 s for this run)
+    model = Model("mass-on-absorber", (Node("mass", 40.0),), (Element("absorber", "base", "mass", law),),
+                  (Section("absorber", ("absorber",)),))
+    res = sbhm.simulate(model, sbhm.velocity_table([0.0, 1e-3, 1.0], [0.0, 2.5, 2.5]), duration=0.2, output_dt=None)
+    assert res.deflection_ranges()["absorber"].max_compression_m > law.crush_force_at(0.0) / law.stiffness + 0.02  # it crushed
+    assert res.solver.steps < 2000
