@@ -55,7 +55,7 @@ class _Bar:
             self.progress.start()
             self.task = self.progress.add_task("optimise", total=total, completed=generation, best=best)
             return
-        self.progress.update(self.task, completed=min(generation, total), best=best)
+        self.progress.update(self.task, total=total, completed=min(generation, total), best=best)
 
     def stop(self) -> None:
         if self.progress is not None:

@@ -215,6 +215,7 @@ def _differential_evolution(problem: Problem, archive: Archive, progress: Progre
     kwargs[seed_name] = t.seed
     progress(0, t.generations, "")
     differential_evolution(objective, problem.bounds, **kwargs)
+    progress(state["generation"], state["generation"], _best_text(problem, archive))  # converged before maxiter: full bar
 
 
 def _nsga2(problem: Problem, archive: Archive, progress: Progress) -> None:

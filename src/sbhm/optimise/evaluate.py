@@ -31,6 +31,7 @@ from sbhm.errors import DivergenceError, InputError
 from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
 from sbhm.optimise.spec import Problem, Variable
+from sbhm.studies import paths as P
 from sbhm.studies.plan import make_plan
 from sbhm.studies.population import occupant_limits
 from sbhm.studies.runner import build_model, prepare
@@ -151,6 +152,7 @@ class Evaluator:
         self._cluster: Any = None
         self._threads = 1
         self._supported: dict[tuple[Any, ...], float] = {}
+        self._body = {e.name for e in problem.study.model.elements}
         self.runs_done = 0
 
     # ------------------------------------------------------------------ models
@@ -180,7 +182,27 @@ class Evaluator:
             if v.occupant is not None and v.occupant != occupant:
                 continue
             out.update({p: self.number(v, float(xv), key) for p in v.paths})
-        return out
+        return self._ordered(out)
+
+    def _ordered(self, values: dict[str, float]) -> dict[str, float]:
+        """``values`` in an order in which setting them one at a time (as a study does)
+        keeps every table valid on the way: of the points of one table, those that rise
+        are set from the last to the first, then those that fall from the first to the
+        last (so a non-decreasing table stays so between the steps)."""
+        plain: dict[str, float] = {}
+        tables: dict[tuple[str, tuple[str, ...]], list[tuple[int, str, float]]] = {}
+        for path, value in values.items():
+            pp = P.parse(path)
+            if pp.index is None or pp.kind != "element" or pp.target not in self._body:
+                plain[path] = value
+            else:
+                tables.setdefault((pp.target, pp.attrs), []).append((pp.index, path, value))
+        for points in tables.values():
+            now = {i: P.check(P.parse(path), self.problem.study.model) for i, path, _ in points}
+            rise = sorted((p for p in points if p[2] > now[p[0]]), key=lambda p: -p[0])
+            fall = sorted((p for p in points if p[2] <= now[p[0]]), key=lambda p: p[0])
+            plain.update({path: value for _, path, value in rise + fall})
+        return plain
 
     def number(self, v: Variable, x: float, key: tuple[Any, ...]) -> float:
         """The number variable ``v`` at value ``x`` sets in the scenarios of ``key``."""
