@@ -12,8 +12,8 @@ project's seat, roof and absorber values; none is published.
 from __future__ import annotations
 
 import dataclasses
-import os
 import json
+import os
 import sys
 import time
 from pathlib import Path
