@@ -271,3 +271,23 @@ def test_run_folder_refuses_a_changed_file(tmp_path):
     with pytest.raises(InputError, match="the study file changed"):
         run_optimisation(read_problem(path), tmp_path / "out")
     assert json.loads((tmp_path / "out" / "manifest.json").read_text())["kind"] == "optimise"
+
+
+def test_tied_table_points_are_set_so_the_table_stays_valid():
+    # the example's two-stage table is (4000, 4000, 8000, 8000) N; setting a stage above the
+    # other stage's old value must not be refused half-way (points rise from the last one,
+    # fall from the first)
+    from sbhm.optimise.evaluate import Evaluator
+    from sbhm.studies.spec import read_study_file
+
+    root = Path(__file__).resolve().parents[1] / "examples"
+    assert read_study_file(root / "absorber_two_stage.toml").model.element("seat_base").law.crush_force == (
+        4000.0, 4000.0, 8000.0, 8000.0)  # a study reads the file too: [optimise] is left to sbhm optimise
+    ev = Evaluator(read_problem(root / "absorber_two_stage.toml"))
+    for f1, f2 in ((9000.0, 12000.0), (1000.0, 2000.0), (9000.0, 9000.0), (2000.0, 3000.0)):
+        law = ev.model(np.array([f1, f2]), 0).element("seat_base").law
+        assert law.crush_force == (f1, f1, f2, f2)
+    with pytest.raises(InputError, match="must not fall below"):
+        ev.model(np.array([9000.0, 4000.0]), 0)
+    frame = ev.run(np.array([[9000.0, 4000.0]]))
+    assert frame["status"].str.startswith("invalid design: ").all()
