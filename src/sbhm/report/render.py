@@ -322,15 +322,29 @@ def render_study(folder: str | Path, out: str | Path | None = None, *, key: str 
     return write_atomic(target, render_template("study.html.j2", context, templates))
 
 
+def render_optimisation(folder: str | Path, out: str | Path | None = None, *, templates: str | Path | None = None,
+                        generated: str | None = None) -> Path:
+    """Write the HTML report of an optimisation folder (default ``FOLDER/report.html``); its
+    figures are the folder's own PNG files (``sbhm.report.optimisation``)."""
+    from sbhm.report.optimisation import load_optimisation, optimisation_context
+
+    opt = load_optimisation(folder)
+    target = Path(out) if out is not None else opt.path / "report.html"
+    return write_atomic(target, render_template("optimisation.html.j2", optimisation_context(opt, generated=generated), templates))
+
+
 def render_report(folder: str | Path, out: str | Path | None = None, *, dpi: float = 150.0, fmt: Format = "png",
                   templates: str | Path | None = None) -> Path:
-    """The report of any folder sbhm writes: a run folder (``simulate --out``) or a study
-    folder (``results.parquet``)."""
+    """The report of any folder sbhm writes: a run folder (``simulate --out``), a study
+    folder (``results.parquet``) or an optimisation folder (``sbhm optimise``)."""
+    from sbhm.report.optimisation import is_optimisation_folder
     from sbhm.report.study import is_study_folder
 
     path = Path(folder)
     if not path.is_dir():
         raise InputError(f"DIR must be a folder written by sbhm simulate --out or sbhm study run, got {path}")
+    if is_optimisation_folder(path):
+        return render_optimisation(path, out, templates=templates)
     if is_study_folder(path):
         return render_study(path, out, dpi=dpi, fmt=fmt, templates=templates)
     if is_run_folder(path):
