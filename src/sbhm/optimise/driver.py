@@ -286,6 +286,7 @@ def run_optimisation(
     generations, best)`` is called after every generation."""
     report = progress or (lambda g, n, text: None)
     with Evaluator(problem, scheduler=scheduler, address=address, workers=workers, timeout=timeout) as evaluator:
+        evaluator.connect()  # a Dask scheduler that does not answer is bad input: before any file is written
         store = create_or_resume(os.fspath(out), problem)
         baseline = store.baseline()
         if baseline is None:

@@ -338,6 +338,11 @@ class Evaluator:
         self._threads = max(1, min((cores.get(a) or 1) // per_host[w["host"]] for a, w in info.items()))
         return self._client
 
+    def connect(self) -> None:
+        """Start or reach the Dask cluster now (``scheduler="dask"``; nothing for local)."""
+        if self.scheduler == "dask":
+            self._dask()
+
     def close(self) -> None:
         if self._client is not None:
             self._client.close()
