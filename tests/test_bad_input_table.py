@@ -41,6 +41,10 @@ FILES = {
     "empty_axis.toml": '[study]\nname = "x"\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = []\n',
     "bad_preset.toml": '[study]\nname = "x"\n[model]\nname = "sbhm"\n[occupants]\npresets = ["7X"]\n',
     "bad_sampling.toml": '[study]\nname = "x"\n[model]\nname = "sbhm"\n[sampling]\nmethod = "random"\n',
+    "no_optimise.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n',
+    "bad_bounds.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n[optimise]\nminimise = "lumbar.max_compression_N"\n[optimise.variables]\n"elements.seat_base.law.damping" = { low = 3000.0, high = 1000.0 }\n',
+    "bad_objective.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n[optimise]\nminimise = "lumbar.nothing"\n[optimise.variables]\n"elements.seat_base.law.damping" = { low = 1000.0, high = 3000.0 }\n',
+    "bad_variable.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n[optimise]\nminimise = "lumbar.max_compression_N"\n[optimise.variables]\n"elements.nothing.law.damping" = { low = 1000.0, high = 3000.0 }\n',
 }
 
 #: (command line, what it shows); every one must end with exit code 2 and one sentence
@@ -94,6 +98,11 @@ CASES: list[tuple[str, str]] = [
     ("study check empty_axis.toml", "an empty axis"),
     ("study check bad_preset.toml", "an unknown occupant preset"),
     ("study check bad_sampling.toml", "an unknown sampling method"),
+    ("optimise missing.toml --out opt", "a missing problem file"),
+    ("optimise no_optimise.toml --out opt", "a study file without [optimise]"),
+    ("optimise bad_bounds.toml --out opt", "a variable whose low bound is above its high one"),
+    ("optimise bad_objective.toml --out opt", "an objective that is no result column"),
+    ("optimise bad_variable.toml --out opt", "a variable path that does not exist in the model"),
 ]
 
 

@@ -161,3 +161,27 @@ def test_bad_occupants_are_refused() -> None:
         sbhm.scale_occupant(model, -3.0)
     with pytest.raises(sbhm.InputError, match="must be a number"):
         occupant(None)  # type: ignore[arg-type]
+
+
+def test_a_body_load_stroke_absorber_scales_like_the_other_laws() -> None:
+    """A tabulated absorber in the body (not hardware): stiffnesses x lambda_L, strokes x
+    lambda_L, crush forces and damping x lambda_L**2, so the energy it can absorb,
+    the integral of F ds, scales by lambda_L**3 = lambda_m exactly, like the kinetic energy
+    of the scaled masses at the same speed."""
+    law = sbhm.TabulatedAbsorber(2.0e6, (0.0, 0.03, 0.05, 0.12), (4000.0, 4000.0, 7000.0, 7000.0), 1.0e7, 300.0)
+    model = sbhm.Model("m", (sbhm.Node("mass", 40.0),), (sbhm.Element("pad", "base", "mass", law),))
+    lam_m = 60.0 / REFERENCE_MASS
+    lam_l = lam_m ** (1.0 / 3.0)
+    scaled: Any = sbhm.scale_occupant(model, 60.0).element("pad").law
+    assert isinstance(scaled, sbhm.TabulatedAbsorber)
+    np.testing.assert_allclose(scaled.stroke, np.array(law.stroke) * lam_l, rtol=1e-15)
+    np.testing.assert_allclose(scaled.crush_force, np.array(law.crush_force) * lam_l**2, rtol=1e-15)
+    assert scaled.stiffness == pytest.approx(law.stiffness * lam_l, rel=1e-15)
+    assert scaled.bottoming_stiffness == pytest.approx(law.bottoming_stiffness * lam_l, rel=1e-15)
+    assert scaled.damping == pytest.approx(law.damping * lam_l**2, rel=1e-15)
+
+    def capacity(a: Any) -> float:
+        f, s = np.asarray(a.crush_force), np.asarray(a.stroke)
+        return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(s)))  # exact for a piecewise-linear F(s)
+
+    assert capacity(scaled) == pytest.approx(capacity(law) * lam_m, rel=1e-12)

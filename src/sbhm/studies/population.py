@@ -55,6 +55,7 @@ from sbhm.elements import (
     SpringDamper,
     SpringLaw,
     Strap,
+    TabulatedAbsorber,
     TabulatedForce,
     TabulatedStiffness,
 )
@@ -180,6 +181,9 @@ def _scaled_law(law, lam_l: float):  # type: ignore[no-untyped-def]
     if isinstance(law, CrushAbsorber):
         return CrushAbsorber(law.stiffness * lam_l, law.crush_force * lam_l**2, law.stroke * lam_l,
                              law.bottoming_stiffness * lam_l, c)
+    if isinstance(law, TabulatedAbsorber):
+        return TabulatedAbsorber(law.stiffness * lam_l, tuple(s * lam_l for s in law.stroke),
+                                 tuple(f * lam_l**2 for f in law.crush_force), law.bottoming_stiffness * lam_l, c)
     raise InputError(f"scale_occupant: unknown element law {type(law).__name__}")  # pragma: no cover
 
 
