@@ -18,6 +18,8 @@ NOTICE = "compiling the solver"
 PAGE = ROOT / "docs" / "bad-input.md"
 
 #: files the cases read, written into a scratch folder (names as the cases use them)
+#: a study file of one run, the start of the optimisation problems below
+_PROBLEM = '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n'
 FILES = {
     "head_g.csv": "time [s],head [g]\n0,0\n0.001,10\n0.002,0\n",
     "unknown_unit.csv": "time [s],a [furlong/s2]\n0,0\n0.001,1\n0.002,0\n",
@@ -41,10 +43,13 @@ FILES = {
     "empty_axis.toml": '[study]\nname = "x"\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = []\n',
     "bad_preset.toml": '[study]\nname = "x"\n[model]\nname = "sbhm"\n[occupants]\npresets = ["7X"]\n',
     "bad_sampling.toml": '[study]\nname = "x"\n[model]\nname = "sbhm"\n[sampling]\nmethod = "random"\n',
-    "no_optimise.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n',
-    "bad_bounds.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n[optimise]\nminimise = "lumbar.max_compression_N"\n[optimise.variables]\n"elements.seat_base.law.damping" = { low = 3000.0, high = 1000.0 }\n',
-    "bad_objective.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n[optimise]\nminimise = "lumbar.nothing"\n[optimise.variables]\n"elements.seat_base.law.damping" = { low = 1000.0, high = 3000.0 }\n',
-    "bad_variable.toml": '[study]\nname = "x"\nduration = 0.1\n[model]\nname = "sbhm"\n[excitation]\nkind = "upthrow"\npeak_velocity = 5.0\n[optimise]\nminimise = "lumbar.max_compression_N"\n[optimise.variables]\n"elements.nothing.law.damping" = { low = 1000.0, high = 3000.0 }\n',
+    "no_optimise.toml": _PROBLEM,
+    "bad_bounds.toml": _PROBLEM + '[optimise]\nminimise = "lumbar.max_compression_N"\n'
+    '[optimise.variables]\n"elements.seat_base.law.damping" = { low = 3000.0, high = 1000.0 }\n',
+    "bad_objective.toml": _PROBLEM + '[optimise]\nminimise = "lumbar.nothing"\n'
+    '[optimise.variables]\n"elements.seat_base.law.damping" = { low = 1000.0, high = 3000.0 }\n',
+    "bad_variable.toml": _PROBLEM + '[optimise]\nminimise = "lumbar.max_compression_N"\n'
+    '[optimise.variables]\n"elements.nothing.law.damping" = { low = 1000.0, high = 3000.0 }\n',
 }
 
 #: (command line, what it shows); every one must end with exit code 2 and one sentence
