@@ -24,12 +24,14 @@ import typer
 from rich.markup import escape
 from typer.core import TyperCommand, TyperGroup
 
+from sbhm import errors
 from sbhm.cli.assess import assess_command
 from sbhm.cli.calibrate import calibrate_command, compare_command
 from sbhm.cli.models import models_command
 from sbhm.cli.ride import ride_command
 from sbhm.cli.simulate import simulate_command
 from sbhm.cli.vibration import modes_command, response_command
+from sbhm.errors import EXIT_ABORTED, EXIT_FAILED, EXIT_INPUT
 from sbhm.helptext import readable
 from sbhm.optimise.commands import optimise_command
 from sbhm.report.commands import report_cli
@@ -40,22 +42,13 @@ try:  # typer >= 0.2x vendors click as typer._click; older releases use click it
 except ImportError:  # pragma: no cover - depends on the installed typer
     from click.exceptions import ClickException  # type: ignore[no-redef,assignment]
 
-#: exit codes: 2 bad input (also what click uses for usage errors), 1 a diverged run
-EXIT_INPUT = 2
-EXIT_DIVERGED = 1
-EXIT_ABORTED = 130
+#: a diverged run (sbhm.errors.EXIT_FAILED)
+EXIT_DIVERGED = EXIT_FAILED
 
 
 def say_error(message: str) -> None:
-    """One line on stderr: ``error: <sentence>``."""
-    text = " ".join(str(message).split())  # one line, whatever the message held
-    if text.lower().startswith("error: "):
-        text = text[7:]
-    text = text.replace(": Value error, ", ": ")  # typer's wording for a bad choice
-    if text and not text.endswith((".", "!", "?")):
-        text += "."
-    sys.stderr.write(f"error: {text}\n")
-    sys.stderr.flush()
+    """One line on stderr: ``error: <sentence>.`` (:func:`sbhm.errors.error_line`)."""
+    errors.say_error(" ".join(str(message).split()).replace(": Value error, ", ": "))  # typer's wording for a bad choice
 
 
 def exit_code(exc: BaseException) -> int:

@@ -17,10 +17,9 @@ from typing import Any, Optional
 
 import typer
 
-from sbhm.errors import InputError
+from sbhm.errors import EXIT_FAILED, EXIT_INPUT, InputError, error_line
 
-EXIT_INPUT = 2
-EXIT_INFEASIBLE = 1
+EXIT_INFEASIBLE = EXIT_FAILED  # a problem no design meets
 
 class Scheduler(str, Enum):
     local = "local"
@@ -117,7 +116,7 @@ def optimise_command(
             import traceback
 
             traceback.print_exc()
-        sys.stderr.write(f"error: {exc}\n")
+        sys.stderr.write(error_line(exc))
         raise typer.Exit(EXIT_INPUT) from None
     seconds = time.perf_counter() - t0
     if as_json:
@@ -126,7 +125,7 @@ def optimise_command(
         _print(outcome, best, verdicts, seconds)
     sys.stderr.write("wrote " + ", ".join(str(p) for p in written) + "\n")
     if failure is not None:
-        sys.stderr.write(f"error: {failure}\n")
+        sys.stderr.write(error_line(failure))
         raise typer.Exit(EXIT_INFEASIBLE)
 
 

@@ -15,7 +15,6 @@ from typing import Optional
 import typer
 
 #: exit code of bad input, as the rest of the command line
-EXIT_INPUT = 2
 DEFAULT_DPI = 150
 
 
@@ -23,7 +22,7 @@ def report_command(dir: Path, out: Path | None, dpi: int) -> Path:
     """Write the report of ``dir`` to ``out`` (default ``dir/report.html``) with figures at
     ``dpi`` dots per inch; print ``wrote PATH``; return the path. Raises :class:`typer.Exit`
     with code 2 after one ``error:`` line for bad input."""
-    from sbhm.errors import InputError
+    from sbhm.errors import EXIT_FAILED, EXIT_INPUT, InputError, error_line
     from sbhm.report.render import render_report
 
     try:
@@ -34,11 +33,11 @@ def report_command(dir: Path, out: Path | None, dpi: int) -> Path:
         path = render_report(dir, out, dpi=float(dpi))
     except (ValueError, OSError) as exc:  # InputError and the library's other value checks; files
         text = f"cannot write the report: {exc.strerror or exc}" if isinstance(exc, OSError) else " ".join(str(exc).split())
-        sys.stderr.write(f"error: {text.rstrip('.')}.\n")
+        sys.stderr.write(error_line(text))
         raise typer.Exit(EXIT_INPUT) from None
     except Exception as exc:  # noqa: BLE001 - one sentence, as the rest of the command line
         sys.stderr.write(f"error: unexpected failure ({type(exc).__name__}: {exc}); this is a bug in sbhm.\n")
-        raise typer.Exit(1) from None
+        raise typer.Exit(EXIT_FAILED) from None
     typer.echo(f"wrote {path}")
     return path
 

@@ -18,11 +18,8 @@ from typing import Any, Optional, TypeVar
 import typer
 from typer.core import TyperCommand, TyperGroup
 
-from sbhm.errors import InputError
+from sbhm.errors import EXIT_INPUT, InputError, error_line
 from sbhm.helptext import readable
-
-EXIT_INPUT = 2
-
 
 T = TypeVar("T")
 
@@ -76,7 +73,7 @@ def _guard(work: Callable[[], T]) -> T:
             import traceback
 
             traceback.print_exc()
-        sys.stderr.write(f"error: {exc}\n")
+        sys.stderr.write(error_line(exc))
         raise typer.Exit(EXIT_INPUT) from None
 
 
