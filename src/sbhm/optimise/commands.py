@@ -11,26 +11,15 @@ import json
 import os
 import sys
 import time
-from enum import Enum
 from pathlib import Path
 from typing import Any, Optional
 
 import typer
 
 from sbhm.errors import EXIT_FAILED, EXIT_INPUT, InputError, error_line
+from sbhm.studies.commands import Scheduler, console
 
 EXIT_INFEASIBLE = EXIT_FAILED  # a problem no design meets
-
-class Scheduler(str, Enum):
-    local = "local"
-    dask = "dask"
-
-
-def _console(stderr: bool = False):  # type: ignore[no-untyped-def]
-    from rich.console import Console
-
-    stream = sys.stderr if stderr else sys.stdout
-    return Console(stderr=stderr, markup=False, highlight=False, emoji=False, width=None if stream.isatty() else 120)
 
 
 class _Bar:
@@ -49,7 +38,7 @@ class _Bar:
 
             self.progress = Progress(
                 TextColumn("generations"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[best]}"),
-                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=_console(stderr=True),
+                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console(stderr=True),
             )
             self.progress.start()
             self.task = self.progress.add_task("optimise", total=total, completed=generation, best=best)
@@ -148,7 +137,7 @@ def _print(outcome: Any, best: dict[str, Any], verdicts: dict[str, Any], seconds
     p = outcome.problem
     a = outcome.archive
     runs = best["history"][-1]["runs"] if best["history"] else 0
-    out = _console()
+    out = console()
     computed = f"{a.computed} of {a.batches} batches computed now" if a.stored else f"{a.batches} batches"
     out.print(f"optimise {p.study.name} ({p.path.name}): {p.method}, {best['evaluations']} designs x "
               f"{outcome.archive.evaluator.scenarios.count} scenarios = {runs} runs ({computed}), {seconds:.1f} s", soft_wrap=True)

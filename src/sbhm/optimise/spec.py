@@ -44,7 +44,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from sbhm.errors import InputError
 from sbhm.model import Model
 from sbhm.studies import paths as P
-from sbhm.studies.spec import SeatTable, Study, attach, base_model, belt_of, line_of, read_study_file, roof_of
+from sbhm.studies.spec import FileErrors, SeatTable, Study, attach, base_model, belt_of, pydantic_error, read_study_file, roof_of
 
 METHODS = ("differential_evolution", "nsga2")
 AGGREGATES = ("worst", "mean")
@@ -172,48 +172,9 @@ class Problem:
 # --------------------------------------------------------------------------- errors
 
 
-class _Errors:
-    def __init__(self, path: Path, text: str) -> None:
-        self.path = path
-        self.text = text
-
-    def fail(self, loc: tuple[Any, ...], message: str) -> InputError:
-        full = ("optimise",) + tuple(loc)
-        line = line_of(self.text, full)
-        key = ""
-        for part in full:
-            if isinstance(part, int):
-                key += f"[{part}]"
-            else:
-                text = str(part)
-                key += ("." if key else "") + (text if re.fullmatch(r"[A-Za-z0-9_-]+", text) else f'"{text}"')
-        where = f"study file {self.path.name}" + (f" line {line}" if line else "")
-        return InputError(f"{where}: {key}: {message}")
-
-
-def _pydantic_error(errors: _Errors, exc: ValidationError, raw: dict[str, Any]) -> InputError:
-    err = exc.errors(include_url=False)[0]
-    loc: list[Any] = []
-    node: Any = raw
-    for part in err["loc"]:
-        if isinstance(node, dict) and part in node:
-            node = node[part]
-        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
-            node = node[part]
-        elif err["type"] in ("extra_forbidden", "missing") and part == err["loc"][-1]:
-            pass
-        else:
-            break
-        loc.append(part)
-    if err["type"] == "extra_forbidden":
-        parent = tuple(k for k in loc[:-1] if not isinstance(k, int))
-        allowed = _KEYS.get(parent) or (VariableTable if len(parent) == 2 and parent[0] == "variables" else None)
-        known = f"; allowed keys: {', '.join(allowed.model_fields)}" if allowed else ""
-        return errors.fail(tuple(loc), f"unknown key{known}")
-    if err["type"] == "missing":
-        return errors.fail(tuple(loc), "this key is required")
-    msg = err["msg"][0].lower() + err["msg"][1:]
-    return errors.fail(tuple(loc), f"{msg}, got {err.get('input')!r}")
+def _tables(parent: tuple[str, ...]) -> type[_Table] | None:
+    """The table class at a key path of ``[optimise]`` (to list its allowed keys)."""
+    return _KEYS.get(parent) or (VariableTable if len(parent) == 2 and parent[0] == "variables" else None)
 
 
 # --------------------------------------------------------------------------- columns
@@ -231,7 +192,7 @@ def result_columns(study: Study, model: Model) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _column(errors: _Errors, loc: tuple[Any, ...], name: str, columns: tuple[str, ...], study: Study) -> None:
+def _column(errors: FileErrors, loc: tuple[Any, ...], name: str, columns: tuple[str, ...], study: Study) -> None:
     if name in columns and not name.endswith(".passed"):
         return
     if name.endswith(".passed") and name in columns:
@@ -272,7 +233,7 @@ def read_problem(path: str | Path) -> Problem:
     one :class:`InputError` sentence."""
     study = read_study_file(path)
     text = study.path.read_text(encoding="utf-8")
-    errors = _Errors(study.path, text)
+    errors = FileErrors(study.path, text, prefix=("optimise",))
     raw = tomllib.loads(text).get("optimise")
     if raw is None:
         raise InputError(f"study file {study.path.name} has no [optimise] table: give minimise and "
@@ -280,11 +241,11 @@ def read_problem(path: str | Path) -> Problem:
     try:
         table = OptimiseTable.model_validate(raw)
     except ValidationError as exc:
-        raise _pydantic_error(errors, exc, raw) from None
+        raise pydantic_error(errors, exc, raw, _tables) from None
     return _resolve(study, table, errors)
 
 
-def _resolve(study: Study, table: OptimiseTable, errors: _Errors) -> Problem:
+def _resolve(study: Study, table: OptimiseTable, errors: FileErrors) -> Problem:
     m = study.table.model
     full = attach(study.model, roof_of(m), belt_of(m))
     columns = result_columns(study, full)
@@ -336,7 +297,7 @@ def _resolve(study: Study, table: OptimiseTable, errors: _Errors) -> Problem:
     return Problem(study, table, tuple(variables), objectives, tuple(constraints), method, baseline, columns, named)
 
 
-def _variables(study: Study, table: OptimiseTable, errors: _Errors, full: Model) -> list[Variable]:
+def _variables(study: Study, table: OptimiseTable, errors: FileErrors, full: Model) -> list[Variable]:
     if not table.variables:
         raise errors.fail(("variables",), "give at least one design variable: a model path = {low, high}")
     taken = set(study.table.parameters)
@@ -376,7 +337,7 @@ def _variables(study: Study, table: OptimiseTable, errors: _Errors, full: Model)
     return out
 
 
-def _baseline(study: Study, table: OptimiseTable, errors: _Errors) -> tuple[Model, str]:
+def _baseline(study: Study, table: OptimiseTable, errors: FileErrors) -> tuple[Model, str]:
     b = table.baseline
     if b is None:
         return study.model, "the [model] as written"

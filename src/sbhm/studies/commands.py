@@ -50,11 +50,14 @@ app = typer.Typer(
 
 
 class Scheduler(str, Enum):
+    """Where runs go: all cores here, or a Dask cluster (``sbhm study run``, ``sbhm optimise``)."""
+
     local = "local"
     dask = "dask"
 
 
-def _console(stderr: bool = False):  # type: ignore[no-untyped-def]
+def console(stderr: bool = False):  # type: ignore[no-untyped-def]
+    """A rich console for tables (stdout) or progress (stderr): no markup, 120 columns off a terminal."""
     from rich.console import Console
 
     stream = sys.stderr if stderr else sys.stdout
@@ -122,7 +125,7 @@ def check(
     if as_json:
         typer.echo(json.dumps(info, indent=2))
         return
-    out = _console()
+    out = console()
     out.print(f"study {info['study']} ({info['file']}, sha256 {info['sha256'][:12]}...)", soft_wrap=True)
     dt = f" dt={info['dt_s']:g} s" if info["dt_s"] else ""
     out.print(f"model {info['model']} · solver {info['solver']}{dt} · duration {info['duration_s']:g} s · settle {info['settle']}", soft_wrap=True)
@@ -168,7 +171,7 @@ class _Bar:
 
             self.progress = Progress(
                 TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
-                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=_console(stderr=True),
+                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console(stderr=True),
             )
             self.progress.start()
             self.task = self.progress.add_task("study", total=total, completed=done, rate="")
@@ -248,7 +251,7 @@ def status(
         return
     state = "finished" if info["complete"] else (
         f"not finished: run sbhm study run {info['study_file']} --out {info['folder']} to resume")
-    _console().print(f"study {info['study']} in {info['folder']}: {info['runs_done']} of {info['runs']} runs done "
+    console().print(f"study {info['study']} in {info['folder']}: {info['runs_done']} of {info['runs']} runs done "
                      f"({info['chunks_done']} of {info['chunks']} chunks), {info['failed']} failed; {state}", soft_wrap=True)
 
 
@@ -284,7 +287,7 @@ def summary(
 def _print_summary(info: dict[str, Any]) -> None:
     from rich.table import Table
 
-    out = _console()
+    out = console()
     out.print(f"study {info['study']} ({info['folder']}): {info['runs']} runs, {info['ok']} ok, {info['failed']} failed", soft_wrap=True)
     for f in info["failures"]:
         out.print(f"  run {f['run']}: {f['status']}", soft_wrap=True)

@@ -28,7 +28,7 @@ import itertools
 import math
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -246,25 +246,33 @@ def line_of(text: str, loc: tuple[Any, ...]) -> int | None:
     return None if best is None else best[1]
 
 
-class _Errors:
-    """Raises one sentence per problem: ``study file F line N: key.path: what``."""
+class FileErrors:
+    """Raises one sentence per problem: ``study file F line N: key.path: what``.
 
-    def __init__(self, path: Path, text: str) -> None:
+    ``prefix`` is put before every key path: the table a reader of one part of the file
+    checks (``("optimise",)`` for :mod:`sbhm.optimise.spec`)."""
+
+    def __init__(self, path: Path, text: str, prefix: tuple[Any, ...] = ()) -> None:
         self.path = path
         self.text = text
+        self.prefix = prefix
 
     def fail(self, loc: tuple[Any, ...], message: str) -> InputError:
-        line = line_of(self.text, loc)
+        full = self.prefix + tuple(loc)
+        line = line_of(self.text, full)
         where = f"study file {self.path.name}" + (f" line {line}" if line else "")
-        key = _key_text(loc)
+        key = _key_text(full)
         return InputError(f"{where}: {key}: {message}" if key else f"{where}: {message}")
 
     def wrap(self, loc: tuple[Any, ...], exc: InputError) -> InputError:
         return self.fail(loc, str(exc))
 
 
-def _pydantic_error(errors: _Errors, exc: ValidationError, raw: Mapping[str, Any]) -> InputError:
-    """The first problem of a pydantic error, its location cut to the keys that exist."""
+def pydantic_error(errors: FileErrors, exc: ValidationError, raw: Mapping[str, Any],
+                   tables: Callable[[tuple[str, ...]], type[BaseModel] | None] | None = None) -> InputError:
+    """The first problem of a pydantic error, its location cut to the keys that exist;
+    ``tables(path)`` gives the table class at a key path, to list its allowed keys
+    (default: the study file's tables)."""
     grouped: dict[tuple[Any, ...], list[Any]] = {}
     for err in exc.errors(include_url=False):
         loc: list[Any] = []
@@ -284,7 +292,7 @@ def _pydantic_error(errors: _Errors, exc: ValidationError, raw: Mapping[str, Any
     first = errs[0]
     if first["type"] == "extra_forbidden":
         parent = tuple(k for k in where[:-1] if not isinstance(k, int))
-        allowed = _KEYS.get(parent)
+        allowed = (tables or _KEYS.get)(parent)
         known = f"; allowed keys: {', '.join(allowed.model_fields)}" if allowed else ""
         return errors.fail(where, f"unknown key{known}")
     if first["type"] == "missing":
@@ -338,7 +346,7 @@ def _number(x: Any) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
-def _axis_value(errors: _Errors, loc: tuple[Any, ...], raw: Any, kind: type) -> tuple[str, Any]:
+def _axis_value(errors: FileErrors, loc: tuple[Any, ...], raw: Any, kind: type) -> tuple[str, Any]:
     """``("fixed", v)``, ``("list", values)`` or ``("range", RangeTable)`` of one entry."""
     want = "a number" if kind is float else "a string"
     ok = _number if kind is float else (lambda x: isinstance(x, str))
@@ -374,7 +382,7 @@ def _axis_value(errors: _Errors, loc: tuple[Any, ...], raw: Any, kind: type) -> 
     raise errors.fail(loc, f"must be {want}, a list of them (an axis) or a range {{low, high}}, got {raw!r}")
 
 
-def _as_axis(name: str, kind: Any, entry: tuple[str, Any], method: str, errors: _Errors, loc: tuple[Any, ...]) -> Axis:
+def _as_axis(name: str, kind: Any, entry: tuple[str, Any], method: str, errors: FileErrors, loc: tuple[Any, ...]) -> Axis:
     form, value = entry
     if form == "list":
         return Axis(name, kind, values=value)
@@ -462,15 +470,15 @@ def read_study_file(path: str | Path) -> Study:
         raise InputError(f"study file {p} is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"study file {p.name}: not valid TOML ({exc})") from None
-    errors = _Errors(p, text)
+    errors = FileErrors(p, text)
     try:
         table = StudyFileTable.model_validate(raw)
     except ValidationError as exc:
-        raise _pydantic_error(errors, exc, raw) from None
+        raise pydantic_error(errors, exc, raw) from None
     return _resolve(p.resolve(), hashlib.sha256(data).hexdigest(), table, raw, errors)
 
 
-def _resolve(path: Path, sha: str, table: StudyFileTable, raw: Mapping[str, Any], errors: _Errors) -> Study:
+def _resolve(path: Path, sha: str, table: StudyFileTable, raw: Mapping[str, Any], errors: FileErrors) -> Study:
     s, m, method = table.study, table.model, table.sampling.method
     base_dir = path.parent
     inputs: dict[str, str] = {}
@@ -564,7 +572,7 @@ def _resolve(path: Path, sha: str, table: StudyFileTable, raw: Mapping[str, Any]
     return Study(path, sha, inputs, table, tuple(axes), occupants, fixed, params_fixed, model0, criteria, file_model)
 
 
-def _check_excitations(errors: _Errors, fixed: dict[str, Any], axes: list[Axis], base_dir: Path, inputs: dict[str, str]) -> None:
+def _check_excitations(errors: FileErrors, fixed: dict[str, Any], axes: list[Axis], base_dir: Path, inputs: dict[str, str]) -> None:
     """Build the excitations of the discrete combinations (each axis alone beyond a
     size), and those of the ends of every range, so a bad value is found now."""
     discrete = [a for a in axes if a.discrete]
@@ -595,7 +603,7 @@ def _check_excitations(errors: _Errors, fixed: dict[str, Any], axes: list[Axis],
             inputs[name] = hashlib.sha256((base_dir / name).read_bytes()).hexdigest()
 
 
-def _check_path(errors: _Errors, loc: tuple[Any, ...], pp: P.ParamPath, entry: tuple[str, Any], m: ModelTable,
+def _check_path(errors: FileErrors, loc: tuple[Any, ...], pp: P.ParamPath, entry: tuple[str, Any], m: ModelTable,
                 model0: Model, full: Model) -> None:
     """The path exists, and each of its values (both ends of a range) is one the law takes."""
     form, value = entry
@@ -629,7 +637,7 @@ def _check_path(errors: _Errors, loc: tuple[Any, ...], pp: P.ParamPath, entry: t
         raise errors.wrap(loc, exc) from None
 
 
-def _check_sampling(errors: _Errors, table: StudyFileTable, axes: list[Axis]) -> None:
+def _check_sampling(errors: FileErrors, table: StudyFileTable, axes: list[Axis]) -> None:
     sm = table.sampling
     loc = ("sampling",)
     ranges = [a for a in axes if not a.discrete]
@@ -647,7 +655,7 @@ def _check_sampling(errors: _Errors, table: StudyFileTable, axes: list[Axis]) ->
         raise errors.fail(loc + ("samples",), f"sobol needs a power of 2 (e.g. {1 << sm.samples.bit_length()}), got {sm.samples}")
 
 
-def _check_outputs(errors: _Errors, out: OutputsTable, full: Model) -> tuple[str, ...]:
+def _check_outputs(errors: FileErrors, out: OutputsTable, full: Model) -> tuple[str, ...]:
     names = {s.name for s in full.sections} | {e.name for e in full.elements}
     for i, ch in enumerate(out.channels or []):
         if ch not in names:
