@@ -34,10 +34,8 @@ from sbhm.optimise.spec import Problem, Variable
 from sbhm.studies import paths as P
 from sbhm.studies.plan import make_plan
 from sbhm.studies.population import occupant_limits
-from sbhm.studies.runner import build_model, prepare
+from sbhm.studies.runner import SCHEDULERS, build_model, check_execution, prepare
 from sbhm.studies.spec import PEAK_CRITERIA, excitation_from_table
-
-SCHEDULERS = ("local", "dask")
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,12 +132,7 @@ class Evaluator:
 
     def __init__(self, problem: Problem, *, scheduler: str = "local", address: str | None = None,
                  workers: int | None = None, timeout: float = 60.0) -> None:
-        if scheduler not in SCHEDULERS:
-            raise InputError(f"--scheduler must be local or dask, got {scheduler!r}")
-        if address is not None and scheduler != "dask":
-            raise InputError("--address names a Dask scheduler; add --scheduler dask")
-        if workers is not None and not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
-            raise InputError(f"--workers must be an integer >= 1, got {workers!r}")
+        check_execution(scheduler, address, workers)
         self.problem = problem
         self.scenarios = scenario_set(problem)
         self.ctx = prepare(problem.study)

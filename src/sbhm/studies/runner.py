@@ -315,6 +315,24 @@ def _frame(ctx: RunContext, cols: dict[str, np.ndarray], status: np.ndarray, pea
 # --------------------------------------------------------------------------- execution
 
 
+def check_execution(scheduler: str, address: str | None, workers: int | None) -> None:
+    """Refuse a scheduler, address and worker count that do not go together (the
+    ``--scheduler``, ``--address`` and ``--workers`` of ``sbhm study run`` and
+    ``sbhm optimise``): local workers are numba threads, at most the cores numba uses."""
+    if scheduler not in SCHEDULERS:
+        raise InputError(f"--scheduler must be local or dask, got {scheduler!r}")
+    if address is not None and scheduler != "dask":
+        raise InputError("--address names a Dask scheduler; add --scheduler dask")
+    if workers is not None and not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
+        raise InputError(f"--workers must be an integer >= 1, got {workers!r}")
+    if scheduler == "local" and workers is not None:
+        import numba
+
+        limit = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+        if workers > limit:
+            raise InputError(f"--workers must be at most {limit} threads here, got {workers}")
+
+
 def run_study(
     study: Study,
     out: str | os.PathLike[str],
@@ -343,18 +361,7 @@ def run_study(
     timeout : float
         Seconds to wait for the Dask scheduler and workers.
     """
-    if scheduler not in SCHEDULERS:
-        raise InputError(f"--scheduler must be local or dask, got {scheduler!r}")
-    if address is not None and scheduler != "dask":
-        raise InputError("--address names a Dask scheduler; add --scheduler dask")
-    if workers is not None and not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
-        raise InputError(f"--workers must be an integer >= 1, got {workers!r}")
-    if scheduler == "local" and workers is not None:
-        import numba
-
-        limit = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-        if workers > limit:
-            raise InputError(f"--workers must be at most {limit} threads here, got {workers}")
+    check_execution(scheduler, address, workers)
     ctx = prepare(study)
     layout = {"per_scenario": ctx.plan.per_scenario, "ranges": [a.name for a in ctx.plan.ranges]}
     store = create_or_resume(os.fspath(out), study, ctx.plan.runs, ctx.columns, chunk, layout)
