@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 
 import sbhm
 from sbhm.library import with_belt, with_roof
+from sbhm.studies import paths as P
 from sbhm.studies.commands import app
 from sbhm.studies.population import occupant_limits
 from sbhm.studies.runner import run_study
@@ -181,6 +182,47 @@ def test_an_adaptive_study_equals_simulate(tmp_path: Path) -> None:
             # agree to the solver's accuracy (0.05 % seen here), not bit for bit
             assert row[f"{name}.max_compression_m"] == pytest.approx(max(0.0, d.max()), rel=1e-3, abs=1e-9), (r, name)
             assert row[f"{name}.max_extension_m"] == pytest.approx(max(0.0, -d.min()), rel=1e-3, abs=1e-9), (r, name)
+
+
+TWO_STAGE = """\
+[study]
+name = "two-stage"
+duration = 0.15
+
+[model]
+file = "{model}"
+
+[excitation]
+kind = "upthrow"
+peak_velocity = [6.0, 9.0]
+
+[parameters]
+"elements.seat_base.law.bottoming_stiffness" = [6.0e6, 1.2e7]
+"elements.seat_base.law.crush_force[1]" = [6500.0, 8000.0]
+"""
+
+
+def test_a_load_stroke_absorber_study_equals_simulate(tmp_path: Path) -> None:
+    """A scalar of a tabulated absorber is a kernel variant (one model for its axis), a
+    point of its table is not (a model per value): both equal single simulate runs."""
+    model_file = Path(__file__).parents[1] / "examples" / "sbhm_two_stage_absorber.json"
+    path = tmp_path / "study.toml"
+    path.write_text(TWO_STAGE.format(model=model_file.as_posix()))
+    study = read_study_file(path)
+    base = sbhm.load_model(model_file)
+    assert P.variant_name(P.parse("elements.seat_base.law.bottoming_stiffness"), base) == "seat_base.bottoming_stiffness"
+    assert P.variant_name(P.parse("elements.seat_base.law.crush_force[1]"), base) is None
+    frame = sbhm.load_study(run_study(study, tmp_path / "out").root)
+    assert len(frame) == 8 and (frame["status"] == "ok").all()
+    for r in range(8):
+        row = frame.loc[r]
+        model = P.apply(base, P.parse("elements.seat_base.law.bottoming_stiffness"),
+                        float(row["elements.seat_base.law.bottoming_stiffness"]))
+        model = P.apply(model, P.parse("elements.seat_base.law.crush_force[1]"), float(row["elements.seat_base.law.crush_force[1]"]))
+        res = sbhm.simulate(model, sbhm.upthrow(float(row["excitation.peak_velocity"])), duration=0.15, output_dt=None)
+        for name, peak in res.peaks().items():
+            for f in FIELDS:
+                assert row[f"{name}.{f}"] == getattr(peak, f), (r, name, f)  # the same kernel call: bit for bit
 
 
 CLASH = """\

@@ -32,7 +32,7 @@ import re
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from sbhm.elements import Contact, CrushAbsorber, LinearSpring, SpringDamper, Strap
+from sbhm.elements import Absorber, Contact, LinearSpring, SpringDamper, Strap
 from sbhm.errors import InputError
 from sbhm.model import Model, Node
 
@@ -167,7 +167,7 @@ def variant_name(path: ParamPath, model: Model) -> str | None:
         return f"{path.target}.gap"
     if isinstance(law, Strap) and tail == ("slack",):
         return f"{path.target}.slack"
-    if isinstance(law, CrushAbsorber) and len(tail) == 1:
+    if isinstance(law, Absorber) and len(tail) == 1:  # scalars (a table point has an index: above)
         return f"{path.target}.{'k' if tail[0] == 'stiffness' else tail[0]}"
     if isinstance(law, (SpringDamper, Contact, Strap)) and tail == ("spring", "k") and isinstance(law.spring, LinearSpring):
         return f"{path.target}.k"
