@@ -17,37 +17,19 @@ from typing import Any, Optional
 import typer
 
 from sbhm.errors import EXIT_FAILED, EXIT_INPUT, InputError, error_line
-from sbhm.studies.commands import Scheduler, console
+from sbhm.studies.commands import ProgressBar, Scheduler, console
 
 EXIT_INFEASIBLE = EXIT_FAILED  # a problem no design meets
 
 
-class _Bar:
-    """A rich progress bar on stderr: generations done, the best so far, ETA."""
+class _Bar(ProgressBar):
+    """The optimisation's bar: generations done, the best so far, ETA."""
 
     def __init__(self, enabled: bool) -> None:
-        self.enabled = enabled
-        self.progress: Any = None
-        self.task: Any = None
+        super().__init__(enabled, "generations")
 
     def __call__(self, generation: int, total: int, best: str) -> None:
-        if not self.enabled:
-            return
-        if self.progress is None:
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
-            self.progress = Progress(
-                TextColumn("generations"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[best]}"),
-                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console(stderr=True),
-            )
-            self.progress.start()
-            self.task = self.progress.add_task("optimise", total=total, completed=generation, best=best)
-            return
-        self.progress.update(self.task, total=total, completed=min(generation, total), best=best)
-
-    def stop(self) -> None:
-        if self.progress is not None:
-            self.progress.stop()
+        self.show(generation, total, best)
 
 
 def write_outputs(outcome: Any) -> tuple[dict[str, Any], dict[str, Any], list[Path]]:

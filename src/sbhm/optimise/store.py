@@ -23,9 +23,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,11 +31,10 @@ import pandas as pd
 
 from sbhm.errors import InputError
 from sbhm.optimise.spec import Problem
-from sbhm.studies.store import atomic_write
+from sbhm.studies.store import MANIFEST, atomic_write, create_folder
 
 FORMAT = 1
 KIND = "optimise"
-MANIFEST = "manifest.json"
 GENERATIONS = "generations"
 BASELINE = "baseline.parquet"
 
@@ -167,19 +163,7 @@ def create_or_resume(root: str | Path, problem: Problem) -> OptimiseStore:
     if p.exists() and (not p.is_dir() or any(p.iterdir())):
         raise InputError(f"--out {p} exists and is not an optimisation folder; choose a new folder")
     manifest = _manifest(problem)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", dir=p.parent))
-    try:
-        mask = os.umask(0o022)
-        os.umask(mask)
-        os.chmod(tmp, 0o777 & ~mask)
-        (tmp / GENERATIONS).mkdir()
-        shutil.copyfile(problem.path, tmp / "optimise.toml")
-        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
-        os.replace(tmp, p)  # atomic: the folder appears with its manifest, or not at all
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    create_folder(p, GENERATIONS, problem.path, "optimise.toml", manifest)
     return OptimiseStore(p, manifest)
 
 

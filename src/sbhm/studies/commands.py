@@ -153,38 +153,52 @@ def check(
 # --------------------------------------------------------------------------- run
 
 
-class _Bar:
-    """A rich progress bar on stderr: runs done, runs/s of this session, ETA."""
+class ProgressBar:
+    """A rich progress bar on stderr: ``label``, the bar, done/total, a note, time elapsed
+    and ETA (``sbhm study run``, ``sbhm optimise``); nothing when not ``enabled``."""
 
-    def __init__(self, enabled: bool) -> None:
+    def __init__(self, enabled: bool, label: str) -> None:
         self.enabled = enabled
+        self.label = label
         self.progress: Any = None
         self.task: Any = None
-        self.start_done: int | None = None
-        self.t0 = time.perf_counter()
 
-    def __call__(self, done: int, total: int) -> None:
+    def show(self, done: int, total: int, note: str = "") -> None:
         if not self.enabled:
             return
         if self.progress is None:
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
             self.progress = Progress(
-                TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
+                TextColumn(self.label), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[note]}"),
                 TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console(stderr=True),
             )
             self.progress.start()
-            self.task = self.progress.add_task("study", total=total, completed=done, rate="")
-            self.start_done = done
-            self.t0 = time.perf_counter()
+            self.task = self.progress.add_task(self.label, total=total, completed=done, note=note)
             return
-        elapsed = time.perf_counter() - self.t0
-        rate = (done - (self.start_done or 0)) / elapsed if elapsed > 0 else 0.0
-        self.progress.update(self.task, completed=done, rate=f"{rate:.1f} runs/s")
+        self.progress.update(self.task, total=total, completed=min(done, total), note=note)
 
     def stop(self) -> None:
         if self.progress is not None:
             self.progress.stop()
+
+
+class _Bar(ProgressBar):
+    """The study's bar: runs done, runs/s of this session, ETA."""
+
+    def __init__(self, enabled: bool) -> None:
+        super().__init__(enabled, "runs")
+        self.start_done: int | None = None
+        self.t0 = time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.start_done is None:
+            self.start_done, self.t0 = done, time.perf_counter()
+            self.show(done, total)
+            return
+        elapsed = time.perf_counter() - self.t0
+        rate = (done - self.start_done) / elapsed if elapsed > 0 else 0.0
+        self.show(done, total, f"{rate:.1f} runs/s")
 
 
 @app.command(cls=_Command)

@@ -82,6 +82,24 @@ def atomic_write(path: Path, write: Any) -> None:
     _fsync_dir(path.parent)
 
 
+def create_folder(root: Path, subfolder: str, study_file: Path, copy_name: str, manifest: dict[str, Any]) -> None:
+    """Create ``root`` at once with ``subfolder``, a copy of ``study_file`` named
+    ``copy_name`` and ``MANIFEST``: built in a hidden sibling folder, then renamed, so the
+    folder appears complete with its manifest, or not at all."""
+    root.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{root.name}.", dir=root.parent))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700; give what mkdir would
+        (tmp / subfolder).mkdir()
+        shutil.copyfile(study_file, tmp / copy_name)
+        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
+        os.replace(tmp, root)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    _fsync_dir(root.parent)
+
+
 @dataclass(frozen=True)
 class StudyStore:
     """An opened study folder."""
@@ -221,18 +239,7 @@ def create_or_resume(root: str | Path, study: Study, runs: int, columns: Sequenc
         raise InputError(f"--out {p} exists and is not a study folder; choose a new folder")
     size = chunk if chunk is not None else default_chunk(runs)
     manifest = _manifest(study, runs, size, columns, layout or {})
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", dir=p.parent))
-    try:
-        os.chmod(tmp, 0o777 & ~_umask())
-        (tmp / CHUNKS).mkdir()
-        shutil.copyfile(study.path, tmp / "study.toml")
-        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
-        os.replace(tmp, p)  # atomic: the folder appears with its manifest, or not at all
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    _fsync_dir(p.parent)
+    create_folder(p, CHUNKS, study.path, "study.toml", manifest)
     return StudyStore(p, manifest)
 
 
