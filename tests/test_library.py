@@ -41,7 +41,9 @@ def weight_above(model: sbhm.Model, section: sbhm.Section) -> float:
 @pytest.mark.parametrize("name,seat", VARIANTS)
 def test_static_section_forces_equal_weight_above_the_cut(name: str, seat: bool | None) -> None:
     model = sbhm.load_model(name, seat=seat)
-    res = sbhm.simulate(model, sbhm.no_motion(), duration=0.05, output_dt=0.01)
+    # tight solver tolerances: the check is of the statics and the sections, and the
+    # default rtol 1e-6 would allow drifts far above the 1e-9 asked here
+    res = sbhm.simulate(model, sbhm.no_motion(), duration=0.05, output_dt=0.01, rtol=1e-10, atol=1e-13)
     for section in model.sections:
         expected = weight_above(model, section)
         assert expected > 0
@@ -156,6 +158,10 @@ def test_roof_contact_measured_from_the_seated_equilibrium() -> None:
     rel = res.node("head") - res.node("base")
     hit = res.section("head_roof") > 0
     assert np.all(rel[hit] > u_head + 0.02 - 1e-9)
-    # the same run with settle=3 s (roof attached after settling) gives the same peak
-    res3 = sbhm.simulate(model, sbhm.upthrow(peak_velocity=10.0), duration=0.3, settle=3.0)
-    assert res3.peaks()["head_roof"].max_compression_N == pytest.approx(res.peaks()["head_roof"].max_compression_N, rel=1e-6)
+    # the same run with settle=3 s (roof attached after settling) gives the same peak; both
+    # at tight tolerances, so that the comparison is of the two starts and not of the solver's
+    # error (at the default rtol 1e-6 each is within 1e-5 of the exact peak, not 1e-6)
+    tight = {"rtol": 1e-10, "atol": 1e-13, "output_dt": None}
+    peak = sbhm.simulate(model, sbhm.upthrow(peak_velocity=10.0), duration=0.3, **tight).peaks()["head_roof"]
+    res3 = sbhm.simulate(model, sbhm.upthrow(peak_velocity=10.0), duration=0.3, settle=3.0, **tight)
+    assert res3.peaks()["head_roof"].max_compression_N == pytest.approx(peak.max_compression_N, rel=1e-6)

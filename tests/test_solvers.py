@@ -74,6 +74,51 @@ def test_euler_meets_the_peak_tolerance_at_half_the_paper_step() -> None:
     assert peak.max_tension_N == pytest.approx(tens, rel=2e-3)
 
 
+@pytest.mark.parametrize("name", LINEAR)
+def test_adaptive_peaks_between_steps_are_found_to_the_tolerance(name: str) -> None:
+    # The adaptive solver at its defaults (max_step 5e-3 s) finds every section's peaks
+    # within 1e-5 of the exact solution (measured: 2.3e-6 BR, 9.0e-7 WS; rtol is 1e-6).
+    # The exact peaks come from a 1 us grid, low by ~1e-7 at most. With the earlier cubic
+    # Hermite state between steps and a single parabola vertex this was 3.0e-5 (WS) at a
+    # 1e-3 s bound and 1.6e-4 at 5e-3 s: the dense output and the parabolic search carry it.
+    exact = exact_peaks(name, 10.0)
+    peaks = _peaks(name, "adaptive", None)
+    for section, (comp, tens) in exact.items():
+        assert peaks[section].max_compression_N == pytest.approx(comp, rel=1e-5), section
+        assert peaks[section].max_tension_N == pytest.approx(tens, rel=1e-5, abs=1e-6), section
+
+
+# nodes of Dormand & Prince 5(4) (1980): the stage times of a step, as fractions of it
+DP_NODES = np.array([0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0])
+
+
+def _dense_error(degree: int) -> float:
+    """Largest error of the adaptive solver's dense output over one step of a quadrature
+    ``y' = p'(t)`` with ``p`` a polynomial of ``degree`` (the stages then are p' at the
+    stage times, and the step's end is exact for degree <= 5)."""
+    from sbhm.solvers.kernel.adaptive import dense_coefficients, dense_value
+
+    rng = np.random.default_rng(degree)
+    poly = np.polynomial.Polynomial(rng.uniform(-1.0, 1.0, degree + 1))
+    t0, h = 0.3, 0.7
+    k = np.zeros((7, 2))
+    k[:, 1] = poly.deriv()(t0 + DP_NODES * h)
+    y0 = np.array([0.0, poly(t0)])
+    y1 = np.array([0.0, poly(t0 + h)])
+    c = np.zeros((5, 2))
+    dense_coefficients(h, y0, y1, k, c)
+    thetas = np.linspace(0.0, 1.0, 21)
+    return max(abs(dense_value(th, c, 1) - poly(t0 + th * h)) for th in thetas)
+
+
+def test_dense_output_is_exact_for_quartics() -> None:
+    # Order 4: exact (to round-off) for solutions of degree <= 4; a cubic Hermite
+    # interpolant of the ends would miss the quartic, and a wrong weight d_j any of them.
+    for degree in range(5):
+        assert _dense_error(degree) < 1e-13, degree
+    assert _dense_error(5) > 1e-6  # and not of order 5: the test sees the difference
+
+
 def _lumbar_error(solver: Method, dt: float) -> float:
     """Max error of the lumbar force over a 0.2 s upthrow window, sampled every 1 ms."""
     model = sbhm.load_model("boileau-rakheja-1998")

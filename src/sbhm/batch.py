@@ -11,7 +11,7 @@ from sbhm._checks import finite
 from sbhm.errors import DivergenceError, InputError
 from sbhm.excitation import Excitation
 from sbhm.model import GRAVITY, Model
-from sbhm.simulate import ADAPTIVE_DT, DEFAULT_DT, DEFAULT_SOLVER, METHODS, settle_seconds
+from sbhm.simulate import ADAPTIVE_DT, ADAPTIVE_MAX_STEP, DEFAULT_DT, DEFAULT_SOLVER, METHODS, settle_seconds
 from sbhm.solvers import kernel as K
 from sbhm.solvers import layout as L
 from sbhm.solvers.packing import PackedExcitation, PackedModel, pack_excitation, pack_model
@@ -36,7 +36,7 @@ def simulate_batch(
     workers: int | None = None,
     rtol: float = 1e-6,
     atol: float = 1e-9,
-    max_step: float = 1e-3,
+    max_step: float = ADAPTIVE_MAX_STEP,
     event_tol: float = 1e-7,
     on_divergence: Literal["raise", "record"] = "raise",
 ) -> "pd.DataFrame":

@@ -27,6 +27,9 @@ METHODS: tuple[str, ...] = ("euler", "rk4", "adaptive")
 DEFAULT_SOLVER: Method = "adaptive"
 #: default fixed steps [s]: the paper's Euler step; RK4 is 4th order and needs fewer
 DEFAULT_DT = {"euler": 1e-5, "rk4": 1e-4}
+#: the adaptive solver's default step bound [s] (project's own; docs/physics.md §6: with the
+#: dense output between steps it bounds the work of a step, not the accuracy of samples or peaks)
+ADAPTIVE_MAX_STEP = 5e-3
 #: what every Euler result says about itself (``Result.warnings``)
 EULER_NOTE = "euler, the paper's method; adaptive is more accurate"
 #: the refusal of a fixed step given to the adaptive solver
@@ -52,7 +55,7 @@ def simulate(
     output_dt: float | None = DEFAULT_OUTPUT_DT,
     rtol: float = 1e-6,
     atol: float = 1e-9,
-    max_step: float = 1e-3,
+    max_step: float = ADAPTIVE_MAX_STEP,
     event_tol: float = 1e-7,
 ) -> Result:
     """Integrate ``model`` under base motion ``excitation`` over ``duration`` [s].

@@ -87,8 +87,10 @@ TARGETS = (
 FITTED = {
     "pulse_50ms.csv": (8313.3, 0.0436, 0.0881),
     "pulse_100ms.csv": (6350.6, 0.0867, 0.2028),
-    "pulse_200ms.csv": (4346.5, 0.1491, 0.3171),
+    "pulse_200ms.csv": (4346.4, 0.1254, 0.3171),
 }
+# (the 200 ms pulse's lumbar force has two crests 0.05 N apart, at 125 and 149 ms: which of
+# them the solver reports as the peak moves with its steps, the value does not)
 
 PROVENANCE: dict[str, Any] = {
     "tool": "sbhm.calibration.fit (docs/make_validation.py --refit)",

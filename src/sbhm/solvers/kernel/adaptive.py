@@ -1,5 +1,6 @@
 """The adaptive solver: Dormand-Prince 5(4) with error control, landing on breakpoints
-and law switches, peaks between steps (docs/physics.md §6)."""
+and law switches, peaks between steps from the method's own 4th-order dense output
+(docs/physics.md §6)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,10 @@ import numpy as np
 from numba import njit
 
 from sbhm.solvers.kernel.channels import first_bad, record, track, track_chan, track_deflection, track_deflection_between, track_value
-from sbhm.solvers.kernel.laws import rhs, switch_values, update_sets
+
+# the element loop inlined into the step loop (measured: about a quarter of a run's time)
+from sbhm.solvers.kernel.laws import rhs_inlined as rhs
+from sbhm.solvers.kernel.laws import switch_values, update_sets
 from sbhm.solvers.kernel.motion import base_motion, segment, stage_segment
 from sbhm.solvers.layout import EXC_PIECEWISE, LOWER, STATUS_DIVERGED, STATUS_OK, UPPER
 
@@ -25,6 +29,20 @@ _A = np.array(
         [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
         [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
         [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    ]
+)
+# dense output of order 4 (Shampine 1986, as in Hairer, Norsett & Wanner 1993, Solving
+# Ordinary Differential Equations I, 2nd ed., §II.6): weights of the stages in the
+# fifth coefficient of the continuous extension (see dense_coefficients)
+_D = np.array(
+    [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
     ]
 )
 # error weights: b(5th) - b(4th)
@@ -75,7 +93,7 @@ def run_adaptive(
     Steps land exactly on the times in ``breaks`` (sorted: excitation breakpoints and
     0) and on law switches (contacts closing, straps tightening, absorbers starting to
     crush) to within ``event_tol`` [s]. Peaks are taken at every accepted step in the
-    window; samples every ``output_dt`` by cubic Hermite interpolation of the state.
+    window; samples every ``output_dt`` from the dense output of the step that holds them.
 
     Returns ``(status, fail_time, fail_where, rhs_evals, n_steps, peaks, rec, u, v, pset)``.
     """
@@ -97,6 +115,7 @@ def run_adaptive(
     chan = np.zeros(ne + ns)
     chan_old = np.zeros(ne + ns)
     chan_mid = np.zeros(ne + ns)
+    chan_vtx = np.zeros(ne + ns)
     bm = np.zeros(3)
     ku = np.zeros((7, nn))
     kv = np.zeros((7, nn))
@@ -110,11 +129,10 @@ def run_adaptive(
     sw_new = np.zeros(ne)
     u_new = np.zeros(nn)
     v_new = np.zeros(nn)
-    u_prev = np.zeros(nn)
-    v_prev = np.zeros(nn)
+    cu = np.zeros((5, nn))
+    cv = np.zeros((5, nn))
     pset_prev = p_init.copy()
     seg_prev = -1
-    acc_old = np.zeros(nn)
     # records
     ur = np.zeros(nn)
     vr = np.zeros(nn)
@@ -251,21 +269,19 @@ def run_adaptive(
         t_old = t
         t = t_stop if lands else t + h
         n_steps += 1
-        for i in range(nn):
-            acc_old[i] = kv[0, i]
-        # samples inside (t_old, t] by cubic Hermite interpolation of u (with v) and v (with a)
+        hh = t - t_old
+        dense_coefficients(hh, u, u_new, ku, cu)
+        dense_coefficients(hh, v, v_new, kv, cv)
+        # samples inside (t_old, t] from the dense output
         if n_rec > 0:
             while next_rec < n_rec and next_rec * output_dt <= t + 1e-12 and t >= 0.0:
                 tr = next_rec * output_dt
-                hh = t - t_old
-                th = max((tr - t_old) / hh, 0.0)
-                _forces_at(th, t_old, hh, u, v, acc_old, u_new, v_new, kv[6], seg, pset, minv, ei, ep, tx, ty,
+                th = min(max((tr - t_old) / hh, 0.0), 1.0)
+                _forces_at(th, t_old, hh, cu, cv, seg, pset, minv, ei, ep, tx, ty,
                            S, exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, ttol, bm, ur, vr, ar, dr, rr, fr, chan)
                 record(rec, next_rec, ur, vr, ar, dr, chan)
                 next_rec += 1
         for i in range(nn):
-            u_prev[i] = u[i]
-            v_prev[i] = v[i]
             u[i] = u_new[i]
             v[i] = v_new[i]
             ku[0, i] = ku[6, i]
@@ -308,13 +324,14 @@ def run_adaptive(
                 d_old[e] = d_new[e]
                 r_old[e] = r_new[e]
             if t_old >= 0.0:
-                # peaks between step ends: real forces at the Hermite-interpolated state
-                # at the midpoint, and at the vertex of the parabola through the three
-                # values wherever that vertex would raise a peak (rare: local extrema)
-                hh = t - t_old
-                rhs_evals += _forces_at(0.5, t_old, hh, u_prev, v_prev, acc_old, u, v, kv[0], seg_prev, pset_prev,
-                                        minv, ei, ep, tx, ty, S, exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u,
-                                        ttol, bm, ur, vr, ar, dr, rr, fr, chan_mid)
+                # peaks between step ends: real forces at the dense-output state at the
+                # midpoint, and, wherever the parabola through the three values of a
+                # channel has its vertex inside the step and that vertex would raise a
+                # peak (rare: local extrema), at that vertex and then at the vertices of
+                # successive parabolas through the best three points (at most 3 more)
+                rhs_evals += _forces_at(0.5, t_old, hh, cu, cv, seg_prev, pset_prev, minv, ei, ep, tx, ty, S,
+                                        exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, ttol, bm, ur, vr, ar, dr,
+                                        rr, fr, chan_mid)
                 for c in range(ne + ns):
                     track_value(c, chan_mid[c], t_old + 0.5 * hh, peaks)
                 for c in range(ne + ns):
@@ -329,12 +346,23 @@ def run_adaptive(
                     if not 0.0 < tau < 1.0:
                         continue
                     vertex = f0 - qb * qb / (4.0 * qa)
-                    if (qa < 0.0 and vertex > peaks[1, c]) or (qa > 0.0 and -vertex > peaks[3, c]):
-                        rhs_evals += _forces_at(tau, t_old, hh, u_prev, v_prev, acc_old, u, v, kv[0], seg_prev,
-                                                pset_prev, minv, ei, ep, tx, ty, S, exc_code, exc_p, ex_t, ex_a,
-                                                ex_s, ex_v, ex_u, ttol, bm, ur, vr, ar, dr, rr, fr, chan_mid)
+                    if not ((qa < 0.0 and vertex > peaks[1, c]) or (qa > 0.0 and -vertex > peaks[3, c])):
+                        continue
+                    sgn = 1.0 if qa < 0.0 else -1.0
+                    xa, ya, xb, yb, xc, yc = 0.0, sgn * f0, 0.5, sgn * fm, 1.0, sgn * f1
+                    for it in range(4):
+                        rhs_evals += _forces_at(tau, t_old, hh, cu, cv, seg_prev, pset_prev, minv, ei, ep, tx, ty,
+                                                S, exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, ttol, bm, ur,
+                                                vr, ar, dr, rr, fr, chan_vtx)
                         for c2 in range(ne + ns):
-                            track_value(c2, chan_mid[c2], t_old + tau * hh, peaks)
+                            track_value(c2, chan_vtx[c2], t_old + tau * hh, peaks)
+                        if it == 3:
+                            break
+                        xa, ya, xb, yb, xc, yc = _narrow(tau, sgn * chan_vtx[c], xa, ya, xb, yb, xc, yc)
+                        tau_next = _vertex(xa, ya, xb, yb, xc, yc)
+                        if not xa < tau_next < xc or abs(tau_next - tau) < 1e-6:
+                            break
+                        tau = tau_next
             for c in range(ne + ns):
                 chan_old[c] = chan[c]
         switch_values(u, ei, ep, pset, t, sw_old, tx, ty)
@@ -342,19 +370,66 @@ def run_adaptive(
     return (STATUS_OK, t, 0, rhs_evals, n_steps, peaks, rec, u, v, pset, drange)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _narrow(tau, fv, xa, ya, xb, yb, xc, yc):
+    """The bracket ``xa < xb < xc`` (values ``y`` signed so that the extremum sought is a
+    maximum) after a new point ``(tau, fv)`` inside it: the best point in the middle."""
+    if tau < xb:
+        if fv >= yb:
+            return xa, ya, tau, fv, xb, yb
+        return tau, fv, xb, yb, xc, yc
+    if fv >= yb:
+        return xb, yb, tau, fv, xc, yc
+    return xa, ya, xb, yb, tau, fv
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _vertex(xa, ya, xb, yb, xc, yc):
+    """Abscissa of the vertex of the parabola through three points; ``-1`` if collinear."""
+    p = (xb - xa) * (yb - yc)
+    q = (xb - xc) * (yb - ya)
+    if p == q:
+        return -1.0
+    return xb - 0.5 * ((xb - xa) * p - (xb - xc) * q) / (p - q)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def dense_coefficients(h, y0, y1, k, c):
+    """Coefficients ``c[0..4]`` of the dense output of the step of length ``h`` [s] from
+    ``y0`` to ``y1`` with stage derivatives ``k[0..6]`` (free nodes only, index >= 1):
+    ``y(t0 + theta h) = c0 + theta (c1 + (1-theta) (c2 + theta (c3 + (1-theta) c4)))``,
+    of order 4 (exact for solutions polynomial of degree <= 4 in t), equal to ``y0`` at
+    ``theta = 0`` and to ``y1`` at 1, with the slopes ``k[0]`` and ``k[6]`` there."""
+    for i in range(1, y0.shape[0]):
+        dy = y1[i] - y0[i]
+        bs = h * k[0, i] - dy
+        s = 0.0
+        for j in range(7):
+            s += _D[j] * k[j, i]
+        c[0, i] = y0[i]
+        c[1, i] = dy
+        c[2, i] = bs
+        c[3, i] = dy - h * k[6, i] - bs
+        c[4, i] = h * s
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def dense_value(theta, c, i):
+    """Dense output of component ``i`` at ``theta`` in [0, 1] (see :func:`dense_coefficients`)."""
+    t1 = 1.0 - theta
+    return c[0, i] + theta * (c[1, i] + t1 * (c[2, i] + theta * (c[3, i] + t1 * c[4, i])))
+
+
 @njit(cache=True, error_model="numpy")
-def _forces_at(theta, t_old, hh, u0_, v0_, a0_, u1_, v1_, a1_, seg, pset, minv, ei, ep, tx, ty, S,
+def _forces_at(theta, t_old, hh, cu, cv, seg, pset, minv, ei, ep, tx, ty, S,
                exc_code, exc_p, ex_t, ex_a, ex_s, ex_v, ex_u, ttol, bm, ur, vr, ar, dr, rr, fr, chan):
-    """State, forces and channel values at ``t_old + theta*hh`` by cubic Hermite
-    interpolation between the step ends (``u`` with ``v``, ``v`` with ``a``); ``seg`` is
-    the excitation segment of the step start. Returns the number of evaluations (1)."""
-    h00 = 2 * theta**3 - 3 * theta**2 + 1
-    h10 = theta**3 - 2 * theta**2 + theta
-    h01 = -2 * theta**3 + 3 * theta**2
-    h11 = theta**3 - theta**2
+    """State, forces and channel values at ``t_old + theta*hh`` from the step's dense
+    output (``cu`` for displacements, ``cv`` for velocities: :func:`dense_coefficients`);
+    ``seg`` is the excitation segment of the step start. Returns the number of
+    evaluations (1)."""
     for i in range(1, ur.shape[0]):
-        ur[i] = h00 * u0_[i] + h10 * hh * v0_[i] + h01 * u1_[i] + h11 * hh * v1_[i]
-        vr[i] = h00 * v0_[i] + h10 * hh * a0_[i] + h01 * v1_[i] + h11 * hh * a1_[i]
+        ur[i] = dense_value(theta, cu, i)
+        vr[i] = dense_value(theta, cv, i)
     tm = t_old + theta * hh
     if exc_code == EXC_PIECEWISE:
         seg = stage_segment(tm, seg, ex_t, ttol)
