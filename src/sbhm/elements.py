@@ -79,9 +79,13 @@ class LinearSpring:
         return ep[:, L.STIFFNESS]
 
     @staticmethod
-    def steepest(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-        """The largest tangent [N/m] the law can reach at any deflection (rows: runs)."""
+    def max_tangent(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The largest dF/dx [N/m] over arguments ``[lo, hi]`` [m] (rows: runs)."""
         return ep[:, L.STIFFNESS]
+
+    def scaled(self, lam_l: float) -> "LinearSpring":
+        """The spring of an occupant ``lam_l`` times as tall (docs/studies.md): k × λL."""
+        return LinearSpring(self.k * lam_l)
 
 
 class _Table:
@@ -173,9 +177,13 @@ class TabulatedForce(_Table):
         return (ys[rows, j + 1] - ys[rows, j]) / (xs[j + 1] - xs[j])
 
     @staticmethod
-    def steepest(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-        """The steepest segment slope [N/m] (extrapolation continues the end segments)."""
-        return (np.diff(ys, axis=1) / np.diff(xs)[None, :]).max(axis=1)
+    def max_tangent(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The largest dF/dx [N/m] over ``[lo, hi]`` [m]: the steepest segment slope there."""
+        return _table_max_tangent(xs, ys, lo, hi, stiffness=False)
+
+    def scaled(self, lam_l: float) -> "TabulatedForce":
+        """Deflections × λL, forces × λL² (docs/studies.md)."""
+        return TabulatedForce(tuple(v * lam_l for v in self.deflection), tuple(v * lam_l**2 for v in self.force_values))
 
 
 @dataclass(frozen=True)
@@ -219,20 +227,76 @@ class TabulatedStiffness(_Table):
         return y0 + slope * (x - xs[j]) + slope * x
 
     @staticmethod
-    def steepest(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-        """The largest tangent [N/m] over the knots and segment ends: on a segment the
-        tangent k + k' x + k' x is linear in x, so its extremes lie at the segment ends
-        (the end segments are evaluated at their knots; beyond them a rising stiffness
-        grows without bound, which a step bound over the reached range must cover)."""
-        slope = np.diff(ys, axis=1) / np.diff(xs)[None, :]
-        left = ys[:, :-1] + 2.0 * slope * xs[None, :-1]
-        right = ys[:, 1:] + 2.0 * slope * xs[None, 1:]
-        return np.maximum(left, right).max(axis=1)
+    def max_tangent(ep: np.ndarray, xs: np.ndarray, ys: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The largest d/dx [k(x) x] [N/m] over ``[lo, hi]`` [m]."""
+        return _table_max_tangent(xs, ys, lo, hi, stiffness=True)
+
+    def scaled(self, lam_l: float) -> "TabulatedStiffness":
+        """Deflections × λL, stiffnesses × λL (docs/studies.md)."""
+        return TabulatedStiffness(tuple(v * lam_l for v in self.deflection), tuple(v * lam_l for v in self.stiffness))
+
+
+def _table_max_tangent(xs: np.ndarray, ys: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, stiffness: bool) -> np.ndarray:
+    """Largest dF/dx [N/m] of a table spring over ``[lo, hi]`` [m] (rows: runs).
+
+    On segment ``j`` (the end segments extended to infinity, as the lookup extrapolates)
+    the tangent is the slope ``s_j`` of a force table, or ``k + k' x = y_j - s_j x_j +
+    2 s_j x`` of a stiffness table (``F = k(x) x``): constant or linear, so its largest
+    value on the part of ``[lo, hi]`` inside the segment is at one of that part's ends."""
+    s = (ys[:, 1:] - ys[:, :-1]) / (xs[1:] - xs[:-1])  # (runs, segments)
+    seg_lo = np.concatenate([[-np.inf], xs[1:-1]])
+    seg_hi = np.concatenate([xs[1:-1], [np.inf]])
+    a = np.maximum(lo[:, None], seg_lo)
+    b = np.minimum(hi[:, None], seg_hi)
+    if stiffness:
+        base = ys[:, :-1] - s * xs[:-1]
+        tangent = np.where(s > 0, base + 2.0 * s * b, base + 2.0 * s * a)
+    else:
+        tangent = s
+    return np.where(a <= b, tangent, -np.inf).max(axis=1)  # type: ignore[no-any-return]
 
 
 SpringLaw = Union[LinearSpring, TabulatedForce, TabulatedStiffness]
-#: every spring law, by its model-file name
+#: every spring law, by its model-file name (:func:`register_spring_law` adds one)
 SPRING_LAWS: dict[str, type] = {cls.LAW: cls for cls in (LinearSpring, TabulatedForce, TabulatedStiffness)}
+#: every spring law by its kernel code
+SPRING_BY_CODE: dict[int, type] = {cls.CODE: cls for cls in SPRING_LAWS.values()}  # type: ignore[attr-defined]
+#: what a spring law declares (besides ``CODE``, ``LAW`` and ``PARAMETERS``)
+SPRING_LAW_METHODS = ("force", "tangent", "to_dict", "from_dict", "pack", "packed_tangent", "max_tangent", "scaled")
+
+
+def register_spring_law(cls: type) -> type:
+    """Add a spring law, declared once by its class, to every part of the package: model
+    files (``LAW``), packing, the compiled kernel, linearisation, step bounds, variants and
+    studies (``PARAMETERS`` with their ``column``: ``L.STIFFNESS`` or ``L.EXTRA``,
+    ``L.EXTRA + 1``), occupant scaling (``scaled``) and ``sbhm models``.
+
+    The compiled kernel writes out the built-in laws; a registered one also declares
+    ``packed_force(x, ep_row)`` (its force [N] at argument ``x`` [m] from the element's
+    packed numbers), which the kernel calls back (plain Python: microseconds per
+    evaluation, so fit for a new law's first runs, not for large studies). Returns ``cls``
+    (usable as a class decorator). docs/architecture.md: how to add an element law."""
+    missing = [m for m in (*SPRING_LAW_METHODS, "packed_force") if not callable(getattr(cls, m, None))]
+    for attribute in ("CODE", "LAW", "PARAMETERS"):
+        if not hasattr(cls, attribute):
+            missing.append(attribute)
+    if missing:
+        raise InputError(f"spring law {cls.__name__} must declare {', '.join(missing)}")
+    if cls.LAW in SPRING_LAWS or cls.CODE in SPRING_BY_CODE or cls.CODE in L.COMPILED_SPRINGS:  # type: ignore[attr-defined]
+        raise InputError(f"spring law {cls.__name__}: law name {cls.LAW!r} or code {cls.CODE} is taken")  # type: ignore[attr-defined]
+    columns = {p.column for p in cls.PARAMETERS}  # type: ignore[attr-defined]
+    if not columns <= {None, L.STIFFNESS, L.EXTRA, L.EXTRA + 1}:
+        raise InputError(f"spring law {cls.__name__}: its parameters may pack into STIFFNESS, EXTRA and EXTRA + 1 only")
+    SPRING_LAWS[cls.LAW] = cls  # type: ignore[attr-defined]
+    SPRING_BY_CODE[cls.CODE] = cls  # type: ignore[attr-defined]
+    return cls
+
+
+def packed_spring_force(code: int, x: float, ep_row: np.ndarray) -> float:
+    """Force [N] of the registered spring law ``code`` at argument ``x`` [m] from an
+    element's packed row (what the compiled kernel calls back for a law it does not
+    write out)."""
+    return float(SPRING_BY_CODE[int(code)].packed_force(float(x), ep_row))  # type: ignore[attr-defined]
 
 
 def spring_from_dict(data: Any, path: str = "spring") -> SpringLaw:
@@ -411,10 +475,9 @@ ElementLaw = Union[SpringDamper, Contact, Strap, CrushAbsorber, TabulatedAbsorbe
 #: every element law, by its model-file name
 ELEMENT_LAWS: dict[str, type] = {cls.TYPE: cls for cls in (SpringDamper, Contact, Strap, CrushAbsorber, TabulatedAbsorber)}
 #: the element laws by kernel code (the absorbers share one: their tangents are the same,
-#: elastic, and the crush profile code in ``ei[:, SPRING]`` tells them apart), the spring
-#: laws by theirs, and the absorbers by their crush profile code
+#: elastic, and the crush profile code in ``ei[:, SPRING]`` tells them apart), and the
+#: absorbers by their crush profile code
 LAW_BY_KIND: dict[int, type] = {cls.KIND: cls for cls in (SpringDamper, Contact, Strap, Absorber)}  # type: ignore[attr-defined]
-SPRING_BY_CODE: dict[int, type] = {cls.CODE: cls for cls in SPRING_LAWS.values()}  # type: ignore[attr-defined]
 ABSORBER_BY_CODE: dict[int, type] = {cls.CRUSH: cls for cls in (CrushAbsorber, TabulatedAbsorber)}
 
 

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from sbhm.elements import ElementLaw, LinearSpring, Parameter, TabulatedForce, TabulatedStiffness
+from sbhm.elements import ElementLaw, Parameter, TabulatedForce, TabulatedStiffness
 from sbhm.errors import InputError
 from sbhm.model import Model, Node
 from sbhm.solvers import layout as L
@@ -102,7 +102,7 @@ def _changed_law(law: ElementLaw, param: str, value: float) -> ElementLaw:
     declared, owner = variable_parameters(law)[param]
     if owner is law:
         return dataclasses.replace(law, **{declared.name: value})  # type: ignore[type-var]
-    return dataclasses.replace(law, spring=LinearSpring(value))  # type: ignore[arg-type, type-var]
+    return dataclasses.replace(law, spring=dataclasses.replace(owner, **{declared.name: value}))  # type: ignore[arg-type, type-var]
 
 
 def model_variants(model: Model, parameters: Mapping[str, Sequence[float] | np.ndarray]) -> ModelVariants:

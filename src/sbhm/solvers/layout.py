@@ -10,7 +10,8 @@ A packed model (:class:`sbhm.solvers.packing.PackedModel`) holds, per element ``
   stiffness) [N/m], ``DAMPING`` [N s/m], ``OFFSET`` (a contact's gap or a strap's slack)
   [m], ``T_ON`` (window time [s] from which the element acts: ``NEVER`` for "always",
   0 for attachments placed after settling), ``CRUSH_FORCE`` [N], ``STROKE`` [m],
-  ``BOTTOMING`` [N/m].
+  ``BOTTOMING`` [N/m]; ``EXTRA`` and ``EXTRA + 1``: the numbers of a spring law
+  registered from outside the compiled kernel (:func:`sbhm.elements.register_spring_law`).
 
 Which law uses which column is declared with the law (``PARAMETERS`` of each class in
 :mod:`sbhm.elements`); packing, linearisation and parameter variants read those
@@ -40,7 +41,8 @@ T_ON = 3
 CRUSH_FORCE = 4
 STROKE = 5
 BOTTOMING = 6
-EP_WIDTH = 7
+EXTRA = 7
+EP_WIDTH = 9
 
 #: ``T_ON`` of an element that acts during settling too
 NEVER = -1e300
@@ -55,6 +57,9 @@ KIND_ABSORBER = 3
 SPRING_LINEAR = 0
 SPRING_FORCE_TABLE = 1
 SPRING_STIFFNESS_TABLE = 2
+#: the spring law codes the compiled kernel writes out; any other code is a registered
+#: law whose force the kernel asks of its declaration (``packed_force``, plain Python)
+COMPILED_SPRINGS = (SPRING_LINEAR, SPRING_FORCE_TABLE, SPRING_STIFFNESS_TABLE)
 
 # crush profile codes of an absorber (ei[:, SPRING] where ei[:, KIND] == KIND_ABSORBER):
 # a constant crush force (ep CRUSH_FORCE up to ep STROKE), or a load-stroke table

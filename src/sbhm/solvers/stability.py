@@ -35,9 +35,11 @@ import math
 
 import numpy as np
 
+from sbhm.elements import SPRING_BY_CODE
 from sbhm.errors import InputError
 from sbhm.model import Model
 from sbhm.solvers import kernel as K
+from sbhm.solvers import layout as L
 from sbhm.solvers.linear import state_matrices
 from sbhm.solvers.packing import PackedModel, pack_model
 from sbhm.solvers.static import state_matrix
@@ -119,26 +121,6 @@ def stable_step(model: Model, u_eq: np.ndarray, method: str, run_time: float = m
 # --------------------------------------------------------------------------- configurations
 
 
-def _table_max_tangent(stype: int, xs: np.ndarray, ys: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Largest dF/dx [N/m] of a table spring over ``[lo, hi]`` [m] (rows: runs).
-
-    On segment ``j`` (the end segments extended to infinity, as the lookup extrapolates)
-    the tangent is the slope ``s_j`` of a force table, or ``k + k' x = y_j - s_j x_j +
-    2 s_j x`` of a stiffness table (``F = k(x) x``): constant or linear, so its largest
-    value on the part of ``[lo, hi]`` inside the segment is at one of that part's ends."""
-    s = (ys[:, 1:] - ys[:, :-1]) / (xs[1:] - xs[:-1])  # (runs, segments)
-    seg_lo = np.concatenate([[-np.inf], xs[1:-1]])
-    seg_hi = np.concatenate([xs[1:-1], [np.inf]])
-    a = np.maximum(lo[:, None], seg_lo)
-    b = np.minimum(hi[:, None], seg_hi)
-    if stype == K.SPRING_FORCE_TABLE:
-        tangent = s
-    else:
-        base = ys[:, :-1] - s * xs[:-1]
-        tangent = np.where(s > 0, base + 2.0 * s * b, base + 2.0 * s * a)
-    return np.where(a <= b, tangent, -np.inf).max(axis=1)
-
-
 def _tangents(
     ei: np.ndarray, ep: np.ndarray, tx: np.ndarray, ty: np.ndarray, u_eq: np.ndarray, ranges: np.ndarray | None, *, stiffest: bool
 ) -> np.ndarray:
@@ -150,31 +132,31 @@ def _tangents(
     for e in range(ei.shape[0]):
         lower, upper, kind, stype, off, n = (int(v) for v in ei[e])
         if kind == K.KIND_ABSORBER:
-            out[:, e] = np.maximum(ep[:, e, 0], ep[:, e, 6]) if stiffest else ep[:, e, 0]
-            continue
-        if stype == K.SPRING_LINEAR:
-            out[:, e] = ep[:, e, 0]
+            k = ep[:, e, L.STIFFNESS]
+            out[:, e] = np.maximum(k, ep[:, e, L.BOTTOMING]) if stiffest else k
             continue
         xs = tx[off : off + n]
+        knots_lo, knots_hi = (min(xs[0], 0.0), xs[-1]) if n else (0.0, 0.0)
         d_eq = u_eq[:, lower] - u_eq[:, upper]
         if kind == K.KIND_SPRING_DAMPER:
             lo = hi = d_eq
             if stiffest:
-                lo = np.minimum(min(xs[0], 0.0), d_eq)
-                hi = np.maximum(xs[-1], np.maximum(d_eq, 0.0))
+                lo = np.minimum(knots_lo, d_eq)
+                hi = np.maximum(knots_hi, np.maximum(d_eq, 0.0))
                 if ranges is not None:
                     lo = np.minimum(lo, -ranges[:, 1, e])
                     hi = np.maximum(hi, ranges[:, 0, e])
         else:  # contact (x = d - gap) or strap (x = -d - slack): acts for x > 0
-            x_eq = np.maximum(d_eq - ep[:, e, 2] if kind == K.KIND_CONTACT else -d_eq - ep[:, e, 2], 0.0)
+            offset = ep[:, e, L.OFFSET]
+            x_eq = np.maximum(d_eq - offset if kind == K.KIND_CONTACT else -d_eq - offset, 0.0)
             lo = hi = x_eq
             if stiffest:
                 lo = np.zeros(runs)
-                hi = np.maximum(xs[-1], x_eq)
+                hi = np.maximum(knots_hi, x_eq)
                 if ranges is not None:
                     reached = ranges[:, 0, e] if kind == K.KIND_CONTACT else ranges[:, 1, e]
-                    hi = np.maximum(hi, reached - ep[:, e, 2])
-        out[:, e] = _table_max_tangent(stype, xs, ty[:, off : off + n], lo, hi)
+                    hi = np.maximum(hi, reached - offset)
+        out[:, e] = SPRING_BY_CODE[stype].max_tangent(ep[:, e], xs, ty[:, off : off + n], lo, hi)  # type: ignore[attr-defined]
     return out
 
 

@@ -32,9 +32,10 @@ import re
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from sbhm.elements import Absorber, Contact, LinearSpring, SpringDamper, Strap
+from sbhm.elements import Absorber, Contact, SpringDamper, Strap
 from sbhm.errors import InputError
 from sbhm.model import Model, Node
+from sbhm.variants import variable_parameters
 
 Kind = Literal["node", "element", "seat", "roof", "belt"]
 
@@ -169,8 +170,10 @@ def variant_name(path: ParamPath, model: Model) -> str | None:
         return f"{path.target}.slack"
     if isinstance(law, Absorber) and len(tail) == 1:  # scalars (a table point has an index: above)
         return f"{path.target}.{'k' if tail[0] == 'stiffness' else tail[0]}"
-    if isinstance(law, (SpringDamper, Contact, Strap)) and tail == ("spring", "k") and isinstance(law.spring, LinearSpring):
-        return f"{path.target}.k"
+    if isinstance(law, (SpringDamper, Contact, Strap)) and len(tail) == 2 and tail[0] == "spring":
+        declared = variable_parameters(law).get(tail[1])  # a spring's own declared number
+        if declared is not None and declared[1] is law.spring:
+            return f"{path.target}.{tail[1]}"
     return None
 
 

@@ -51,13 +51,9 @@ from sbhm._checks import finite
 from sbhm.elements import (
     Contact,
     CrushAbsorber,
-    LinearSpring,
     SpringDamper,
-    SpringLaw,
     Strap,
     TabulatedAbsorber,
-    TabulatedForce,
-    TabulatedStiffness,
 )
 from sbhm.errors import InputError
 from sbhm.model import Model, Node
@@ -161,23 +157,14 @@ def scale_occupant(
     return _replace_attachments(model, scaled)
 
 
-def _scaled_spring(spring: SpringLaw, lam_l: float) -> SpringLaw:
-    if isinstance(spring, LinearSpring):
-        return LinearSpring(spring.k * lam_l)
-    x = tuple(v * lam_l for v in spring.deflection)
-    if isinstance(spring, TabulatedStiffness):
-        return TabulatedStiffness(x, tuple(v * lam_l for v in spring.stiffness))
-    return TabulatedForce(x, tuple(v * lam_l**2 for v in spring.force_values))
-
-
 def _scaled_law(law, lam_l: float):  # type: ignore[no-untyped-def]
     c = law.damping * lam_l**2
     if isinstance(law, SpringDamper):
-        return SpringDamper(_scaled_spring(law.spring, lam_l), c)
+        return SpringDamper(law.spring.scaled(lam_l), c)
     if isinstance(law, Contact):
-        return Contact(_scaled_spring(law.spring, lam_l), c, law.gap * lam_l)
+        return Contact(law.spring.scaled(lam_l), c, law.gap * lam_l)
     if isinstance(law, Strap):
-        return Strap(_scaled_spring(law.spring, lam_l), c, law.slack * lam_l)
+        return Strap(law.spring.scaled(lam_l), c, law.slack * lam_l)
     if isinstance(law, CrushAbsorber):
         return CrushAbsorber(law.stiffness * lam_l, law.crush_force * lam_l**2, law.stroke * lam_l,
                              law.bottoming_stiffness * lam_l, c)

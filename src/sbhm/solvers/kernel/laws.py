@@ -6,8 +6,9 @@ functions (docs/physics.md §2; the laws' declarations are in :mod:`sbhm.element
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, objmode
 
+from sbhm.elements import packed_spring_force
 from sbhm.model import GRAVITY as G
 from sbhm.solvers.layout import (
     BOTTOMING,
@@ -24,6 +25,7 @@ from sbhm.solvers.layout import (
     SPRING,
     SPRING_FORCE_TABLE,
     SPRING_LINEAR,
+    SPRING_STIFFNESS_TABLE,
     STIFFNESS,
     STROKE,
     T_ON,
@@ -87,6 +89,18 @@ def update_sets(t, u, ei, ep, pset, tx, ty):
 # --------------------------------------------------------------------------- right-hand side
 
 
+@njit(cache=True, error_model="numpy")
+def registered_spring_force(code, x, ep_row):
+    """Force [N] at argument ``x`` [m] of a spring law the kernel does not write out (one
+    registered with :func:`sbhm.elements.register_spring_law`), from its declaration's
+    plain-Python ``packed_force`` on the element's packed row: correct in every solver,
+    at the cost of a call into Python (microseconds) per evaluation."""
+    with objmode(f="float64"):
+        f = packed_spring_force(code, x, ep_row)
+    return f
+
+
+
 def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
     """Element deflections, rates, forces and node accelerations at time ``t``.
 
@@ -97,7 +111,9 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
     spring-damper ``spring(d) + c r``; contact ``max(0, spring(d - gap) + c r)`` while
     ``d > gap``; strap ``min(0, -spring(-d - slack) + c r)`` while ``-d > slack``;
     crush absorbers by a return map on their permanent set (a constant crush force, or
-    a load-stroke table: :func:`crushed_set`).
+    a load-stroke table: :func:`crushed_set`). The spring laws written out are linear and
+    the two tables; any other spring code is a registered law
+    (:func:`registered_spring_force`).
     """
     nn = u.shape[0]
     for i in range(1, nn):
@@ -143,6 +159,8 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
                     stype = ei[e, SPRING]
                     if stype == SPRING_LINEAR:
                         fs = k * x
+                    elif stype != SPRING_FORCE_TABLE and stype != SPRING_STIFFNESS_TABLE:
+                        fs = registered_spring_force(stype, x, ep[e])
                     else:
                         off = ei[e, TABLE_OFFSET]
                         n = ei[e, TABLE_LENGTH]
