@@ -265,6 +265,10 @@ SPRING_BY_CODE: dict[int, type] = {cls.CODE: cls for cls in SPRING_LAWS.values()
 SPRING_LAW_METHODS = ("force", "tangent", "to_dict", "from_dict", "pack", "packed_tangent", "max_tangent", "scaled")
 
 
+#: the compiled force of every registered spring law, by its code (see register_spring_law)
+SPRING_CALLBACKS: dict[int, Any] = {}
+
+
 def register_spring_law(cls: type) -> type:
     """Add a spring law, declared once by its class, to every part of the package: model
     files (``LAW``), packing, the compiled kernel, linearisation, step bounds, variants and
@@ -272,10 +276,13 @@ def register_spring_law(cls: type) -> type:
     ``L.EXTRA + 1``), occupant scaling (``scaled``) and ``sbhm models``.
 
     The compiled kernel writes out the built-in laws; a registered one also declares
-    ``packed_force(x, ep_row)`` (its force [N] at argument ``x`` [m] from the element's
-    packed numbers), which the kernel calls back (plain Python: microseconds per
-    evaluation, so fit for a new law's first runs, not for large studies). Returns ``cls``
-    (usable as a class decorator). docs/architecture.md: how to add an element law."""
+    ``packed_force(x, ep_row)``, its force [N] at argument ``x`` [m] from the element's
+    packed numbers, in code numba compiles (plain arithmetic on floats and the row). It is
+    compiled here into a C-callable function that the kernel calls for every evaluation
+    of the law (about as fast as a law written out there). Returns ``cls`` (usable as a
+    class decorator). docs/architecture.md: how to add an element law."""
+    from numba import carray, cfunc, njit, types
+
     missing = [m for m in (*SPRING_LAW_METHODS, "packed_force") if not callable(getattr(cls, m, None))]
     for attribute in ("CODE", "LAW", "PARAMETERS"):
         if not hasattr(cls, attribute):
@@ -287,16 +294,23 @@ def register_spring_law(cls: type) -> type:
     columns = {p.column for p in cls.PARAMETERS}  # type: ignore[attr-defined]
     if not columns <= {None, L.STIFFNESS, L.EXTRA, L.EXTRA + 1}:
         raise InputError(f"spring law {cls.__name__}: its parameters may pack into STIFFNESS, EXTRA and EXTRA + 1 only")
+    force = njit(cls.packed_force)  # type: ignore[attr-defined]
+
+    @cfunc(types.float64(types.float64, types.CPointer(types.float64)))  # type: ignore[misc]
+    def compiled(x, row):  # type: ignore[no-untyped-def]
+        return force(x, carray(row, L.EP_WIDTH))
+
     SPRING_LAWS[cls.LAW] = cls  # type: ignore[attr-defined]
     SPRING_BY_CODE[cls.CODE] = cls  # type: ignore[attr-defined]
+    SPRING_CALLBACKS[cls.CODE] = compiled  # type: ignore[attr-defined]
     return cls
 
 
-def packed_spring_force(code: int, x: float, ep_row: np.ndarray) -> float:
-    """Force [N] of the registered spring law ``code`` at argument ``x`` [m] from an
-    element's packed row (what the compiled kernel calls back for a law it does not
-    write out)."""
-    return float(SPRING_BY_CODE[int(code)].packed_force(float(x), ep_row))  # type: ignore[attr-defined]
+def callback_address(code: int) -> int:
+    """Address (in this process) of the compiled force of the registered spring law ``code``
+    (0 for the laws the kernel writes out)."""
+    compiled = SPRING_CALLBACKS.get(int(code))
+    return 0 if compiled is None else int(compiled.address)
 
 
 def spring_from_dict(data: Any, path: str = "spring") -> SpringLaw:

@@ -31,7 +31,8 @@ KIND = 2
 SPRING = 3
 TABLE_OFFSET = 4
 TABLE_LENGTH = 5
-EI_WIDTH = 6
+CALLBACK = 6
+EI_WIDTH = 7
 
 # ep columns
 STIFFNESS = 0
@@ -58,7 +59,7 @@ SPRING_LINEAR = 0
 SPRING_FORCE_TABLE = 1
 SPRING_STIFFNESS_TABLE = 2
 #: the spring law codes the compiled kernel writes out; any other code is a registered
-#: law whose force the kernel asks of its declaration (``packed_force``, plain Python)
+#: law whose compiled ``packed_force`` the kernel calls at the ``CALLBACK`` address
 COMPILED_SPRINGS = (SPRING_LINEAR, SPRING_FORCE_TABLE, SPRING_STIFFNESS_TABLE)
 
 # crush profile codes of an absorber (ei[:, SPRING] where ei[:, KIND] == KIND_ABSORBER):

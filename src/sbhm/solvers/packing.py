@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from sbhm.elements import callback_address
 from sbhm.excitation import Excitation, HalfSine, PiecewiseAcceleration, Sine
 from sbhm.model import BASE, Model
 from sbhm.solvers import layout as L
@@ -56,6 +57,8 @@ def pack_model(model: Model) -> PackedModel:
         ei[e, L.UPPER] = index[el.upper]
         ep[e, L.T_ON] = 0.0 if el.after_settle else NEVER
         el.law.pack(ei[e], ep[e], tx, ty)
+        if ei[e, L.KIND] != L.KIND_ABSORBER:  # a registered spring law's compiled force
+            ei[e, L.CALLBACK] = callback_address(ei[e, L.SPRING])
     minv = np.zeros(len(model.node_names))
     for n in model.nodes:
         minv[index[n.name]] = 1.0 / n.mass

@@ -130,7 +130,7 @@ def _tangents(
     runs = u_eq.shape[0]
     out = np.zeros((runs, ei.shape[0]))
     for e in range(ei.shape[0]):
-        lower, upper, kind, stype, off, n = (int(v) for v in ei[e])
+        lower, upper, kind, stype, off, n = (int(v) for v in ei[e, : L.CALLBACK])
         if kind == K.KIND_ABSORBER:
             k = ep[:, e, L.STIFFNESS]
             out[:, e] = np.maximum(k, ep[:, e, L.BOTTOMING]) if stiffest else k

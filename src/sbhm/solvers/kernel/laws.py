@@ -6,12 +6,14 @@ functions (docs/physics.md §2; the laws' declarations are in :mod:`sbhm.element
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, objmode
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
-from sbhm.elements import packed_spring_force
 from sbhm.model import GRAVITY as G
 from sbhm.solvers.layout import (
     BOTTOMING,
+    CALLBACK,
     CRUSH_FORCE,
     CRUSH_TABLE,
     DAMPING,
@@ -89,16 +91,22 @@ def update_sets(t, u, ei, ep, pset, tx, ty):
 # --------------------------------------------------------------------------- right-hand side
 
 
-@njit(cache=True, error_model="numpy")
-def registered_spring_force(code, x, ep_row):
-    """Force [N] at argument ``x`` [m] of a spring law the kernel does not write out (one
-    registered with :func:`sbhm.elements.register_spring_law`), from its declaration's
-    plain-Python ``packed_force`` on the element's packed row: correct in every solver,
-    at the cost of a call into Python (microseconds) per evaluation."""
-    with objmode(f="float64"):
-        f = packed_spring_force(code, x, ep_row)
-    return f
+@intrinsic
+def registered_spring_force(typingctx, address, x, ep_row):  # type: ignore[no-untyped-def]
+    """Force [N] at argument ``x`` [m] of a registered spring law (one the kernel does not
+    write out: :func:`sbhm.elements.register_spring_law`), by a call of its compiled
+    ``double packed_force(double x, double *ep_row)`` at ``address`` (``ei[e, CALLBACK]``)
+    on the element's packed row."""
+    sig = types.float64(types.int64, types.float64, ep_row)
 
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        double = ir.DoubleType()
+        fnty = ir.FunctionType(double, [double, ir.PointerType(double)])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        data = context.make_array(signature.args[2])(context, builder, args[2]).data
+        return builder.call(fn, [args[1], data])
+
+    return sig, codegen
 
 
 def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
@@ -112,8 +120,8 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
     ``d > gap``; strap ``min(0, -spring(-d - slack) + c r)`` while ``-d > slack``;
     crush absorbers by a return map on their permanent set (a constant crush force, or
     a load-stroke table: :func:`crushed_set`). The spring laws written out are linear and
-    the two tables; any other spring code is a registered law
-    (:func:`registered_spring_force`).
+    the two tables; any other spring code is a registered law, called through
+    :func:`registered_spring_force`.
     """
     nn = u.shape[0]
     for i in range(1, nn):
@@ -160,7 +168,7 @@ def _rhs(t, u, v, pset, minv, ei, ep, tx, ty, delta, rate, force, acc):
                     if stype == SPRING_LINEAR:
                         fs = k * x
                     elif stype != SPRING_FORCE_TABLE and stype != SPRING_STIFFNESS_TABLE:
-                        fs = registered_spring_force(stype, x, ep[e])
+                        fs = registered_spring_force(ei[e, CALLBACK], x, ep[e])
                     else:
                         off = ei[e, TABLE_OFFSET]
                         n = ei[e, TABLE_LENGTH]
