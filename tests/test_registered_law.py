@@ -200,3 +200,22 @@ def test_a_law_that_declares_too_little_is_refused() -> None:
         register_spring_law(Half)
     with pytest.raises(sbhm.InputError, match="taken"):
         register_spring_law(CubicSpring)
+
+
+def test_a_packed_model_carries_the_callback_of_its_own_process() -> None:
+    # the address of the compiled force is per process: an unpickled packed model (a Dask
+    # worker's) writes its own process's address instead of the one it was sent with
+    import pickle
+
+    from sbhm.solvers.packing import pack_model
+
+    packed = pack_model(_model())
+    address = int(packed.ei[0, L.CALLBACK])
+    assert address != 0
+    packed.ei[0, L.CALLBACK] = 12345  # as if from another process
+    assert int(pickle.loads(pickle.dumps(packed)).ei[0, L.CALLBACK]) == address
+    variants = sbhm.model_variants(_model(), {"mount.k3": [K3]})
+    variants.packed.ei[0, L.CALLBACK] = 12345
+    again = pickle.loads(pickle.dumps(variants))
+    assert int(again.packed.ei[0, L.CALLBACK]) == address
+    assert sbhm.simulate_batch(again, _excitation())["mount.max_compression_N"].iloc[0] > 0

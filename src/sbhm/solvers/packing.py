@@ -29,6 +29,12 @@ class PackedModel:
     element_names: tuple[str, ...]
     section_names: tuple[str, ...]
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickled (in another process, e.g. a Dask worker): the addresses of registered
+        spring laws' compiled forces (``ei[:, CALLBACK]``) are those of this process."""
+        self.__dict__.update(state)
+        set_callbacks(self.ei)
+
     def where(self, index: int) -> str:
         """Where the kernel says a run diverged (its ``fail_where``): an element ``e >= 0``,
         a node ``-(i + 1)``, or the whole state."""
@@ -44,6 +50,14 @@ class PackedModel:
         return (self.minv, self.ei, self.ep, self.tx, self.ty, self.S)
 
 
+def set_callbacks(ei: np.ndarray) -> None:
+    """Write into ``ei[:, CALLBACK]`` the address, in this process, of the compiled force of
+    every element's registered spring law (0 for the laws the kernel writes out)."""
+    for e in range(ei.shape[0]):
+        if ei[e, L.KIND] != L.KIND_ABSORBER:
+            ei[e, L.CALLBACK] = callback_address(ei[e, L.SPRING])
+
+
 def pack_model(model: Model) -> PackedModel:
     """The model's arrays; each law packs itself (its ``pack`` declaration)."""
     index = {name: i for i, name in enumerate(model.node_names)}
@@ -57,8 +71,7 @@ def pack_model(model: Model) -> PackedModel:
         ei[e, L.UPPER] = index[el.upper]
         ep[e, L.T_ON] = 0.0 if el.after_settle else NEVER
         el.law.pack(ei[e], ep[e], tx, ty)
-        if ei[e, L.KIND] != L.KIND_ABSORBER:  # a registered spring law's compiled force
-            ei[e, L.CALLBACK] = callback_address(ei[e, L.SPRING])
+    set_callbacks(ei)
     minv = np.zeros(len(model.node_names))
     for n in model.nodes:
         minv[index[n.name]] = 1.0 / n.mass
