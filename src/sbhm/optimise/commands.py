@@ -8,7 +8,6 @@ writes its folder, says which constraint could not be met and by how much, and e
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -16,8 +15,8 @@ from typing import Any, Optional
 
 import typer
 
-from sbhm.errors import EXIT_FAILED, EXIT_INPUT, InputError, error_line
-from sbhm.studies.commands import ProgressBar, Scheduler, console
+from sbhm.errors import EXIT_FAILED, error_line
+from sbhm.studies.commands import ProgressBar, Scheduler, console, guard
 
 EXIT_INFEASIBLE = EXIT_FAILED  # a problem no design meets
 
@@ -67,7 +66,8 @@ def optimise_command(
     again on the same folder), then print the best design with its per-occupant verdicts."""
     bar = _Bar(not quiet)
     t0 = time.perf_counter()
-    try:
+
+    def work() -> tuple[Any, dict[str, Any], dict[str, Any], list[Path], Any]:
         from sbhm.optimise.driver import run_optimisation
         from sbhm.optimise.results import infeasibility
         from sbhm.optimise.spec import read_problem
@@ -78,17 +78,9 @@ def optimise_command(
         finally:
             bar.stop()
         best, verdicts, written = write_outputs(outcome)
-        failure = infeasibility(outcome)
-    except KeyboardInterrupt:
-        sys.stderr.write("error: interrupted; the finished generations are kept: run the same command again to resume\n")
-        raise typer.Exit(130) from None
-    except InputError as exc:
-        if os.environ.get("SBHM_DEBUG"):
-            import traceback
+        return outcome, best, verdicts, written, infeasibility(outcome)
 
-            traceback.print_exc()
-        sys.stderr.write(error_line(exc))
-        raise typer.Exit(EXIT_INPUT) from None
+    outcome, best, verdicts, written, failure = guard(work, kept="generations")
     seconds = time.perf_counter() - t0
     if as_json:
         typer.echo(json.dumps(best, indent=2))

@@ -18,7 +18,7 @@ from typing import Any, Optional, TypeVar
 import typer
 from typer.core import TyperCommand, TyperGroup
 
-from sbhm.errors import EXIT_INPUT, InputError, error_line
+from sbhm.errors import EXIT_ABORTED, EXIT_INPUT, InputError, error_line
 from sbhm.helptext import readable
 
 T = TypeVar("T")
@@ -64,13 +64,14 @@ def console(stderr: bool = False):  # type: ignore[no-untyped-def]
     return Console(stderr=stderr, markup=False, highlight=False, emoji=False, width=None if stream.isatty() else 120)
 
 
-def _guard(work: Callable[[], T]) -> T:
-    """Run ``work``; an input error is one ``error:`` line and exit code 2."""
+def guard(work: Callable[[], T], kept: str = "chunks") -> T:
+    """Run ``work``; an input error is one ``error:`` line and exit code 2, an interrupt
+    says that the finished ``kept`` (chunks, generations) stay, and exits 130."""
     try:
         return work()
     except KeyboardInterrupt:
-        sys.stderr.write("error: interrupted; the finished chunks are kept: run the same command again to resume\n")
-        raise typer.Exit(130) from None
+        sys.stderr.write(f"error: interrupted; the finished {kept} are kept: run the same command again to resume\n")
+        raise typer.Exit(EXIT_ABORTED) from None
     except InputError as exc:
         if os.environ.get("SBHM_DEBUG"):
             import traceback
@@ -121,7 +122,7 @@ def check(
             "seconds_per_run": per_run, "estimated_s": None if per_run is None else per_run * plan.runs,
         }
 
-    info = _guard(work)
+    info = guard(work)
     if as_json:
         typer.echo(json.dumps(info, indent=2))
         return
@@ -229,7 +230,7 @@ def run(
             bar.stop()
         return summarise(store.root)
 
-    summary = _guard(work)
+    summary = guard(work)
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
     else:
@@ -259,7 +260,7 @@ def status(
                 "chunks": store.chunks, "chunks_done": len(finished), "failed": failed, "complete": store.complete,
                 "study_file": store.manifest.get("study_path", store.manifest["study_file"])}
 
-    info = _guard(work)
+    info = guard(work)
     if as_json:
         typer.echo(json.dumps(info, indent=2))
         return
@@ -289,7 +290,7 @@ def summary(
         info = summarise(folder, metric)
         return info, (figures(info, out) if out is not None else [])
 
-    info, written = _guard(work)
+    info, written = guard(work)
     if as_json:
         typer.echo(json.dumps(info, indent=2))
     else:
