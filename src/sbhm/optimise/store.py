@@ -22,7 +22,6 @@ folder whose study file (or a file it reads) changed is refused.
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,7 +30,7 @@ import pandas as pd
 
 from sbhm.errors import InputError
 from sbhm.optimise.spec import Problem
-from sbhm.studies.store import MANIFEST, atomic_write, create_folder
+from sbhm.studies.store import MANIFEST, atomic_write, create_folder, read_manifest
 
 FORMAT = 1
 KIND = "optimise"
@@ -126,17 +125,7 @@ def _manifest(problem: Problem) -> dict[str, Any]:
 def open_store(root: str | Path) -> OptimiseStore:
     """Open an existing optimisation folder (refused when it is not one)."""
     p = Path(root)
-    path = p / MANIFEST
-    if not path.is_file():
-        raise InputError(f"{p} is not an optimisation folder (it has no {MANIFEST}); run sbhm optimise FILE --out {p} first")
-    try:
-        manifest = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(f"{path} is not a valid manifest") from None
-    if manifest.get("kind") != KIND:
-        raise InputError(f"{p} is not an optimisation folder (its manifest is of a {manifest.get('kind', 'study')!r} folder)")
-    if manifest.get("format") != FORMAT:
-        raise InputError(f"{path}: unknown manifest format {manifest.get('format')!r}; this sbhm reads format {FORMAT}")
+    manifest = read_manifest(p, folder="an optimisation folder", command="sbhm optimise FILE", kind=KIND, fmt=FORMAT)
     return OptimiseStore(p, manifest)
 
 

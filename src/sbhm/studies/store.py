@@ -190,19 +190,28 @@ def _manifest(study: Study, runs: int, chunk: int, columns: Sequence[str], layou
     }
 
 
-def open_store(root: str | Path) -> StudyStore:
-    """Open an existing study folder (refused when it is not one)."""
-    p = Path(root)
-    path = p / MANIFEST
+def read_manifest(root: Path, *, folder: str, command: str, kind: str | None, fmt: int) -> dict[str, Any]:
+    """The manifest of the ``folder`` (a study or optimisation folder) at ``root``, refused
+    with one sentence when it is missing, unreadable, of another kind or format; ``command``
+    is what creates such a folder. ``kind`` ``None``: a study folder (its manifest has none)."""
+    path = root / MANIFEST
     if not path.is_file():
-        raise InputError(f"{p} is not a study folder (it has no {MANIFEST}); run sbhm study run FILE --out {p} first")
+        raise InputError(f"{root} is not {folder} (it has no {MANIFEST}); run {command} --out {root} first")
     try:
         manifest = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(f"{path} is not a valid study manifest") from None
-    if manifest.get("format") != FORMAT:
-        raise InputError(f"{path}: unknown manifest format {manifest.get('format')!r}; this sbhm reads format {FORMAT}")
-    return StudyStore(p, manifest)
+        raise InputError(f"{path} is not a valid {'study ' if kind is None else ''}manifest") from None
+    if kind is not None and manifest.get("kind") != kind:
+        raise InputError(f"{root} is not {folder} (its manifest is of a {manifest.get('kind', 'study')!r} folder)")
+    if manifest.get("format") != fmt:
+        raise InputError(f"{path}: unknown manifest format {manifest.get('format')!r}; this sbhm reads format {fmt}")
+    return manifest  # type: ignore[no-any-return]
+
+
+def open_store(root: str | Path) -> StudyStore:
+    """Open an existing study folder (refused when it is not one)."""
+    p = Path(root)
+    return StudyStore(p, read_manifest(p, folder="a study folder", command="sbhm study run FILE", kind=None, fmt=FORMAT))
 
 
 def create_or_resume(root: str | Path, study: Study, runs: int, columns: Sequence[str], chunk: int | None,
